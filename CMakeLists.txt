@@ -1,0 +1,33 @@
+# CTest registration of fenics_active's checks (there is nothing to compile).
+#   ctest runs: the pytest suite in serial and under `mpirun -n 2`, every demo in its quick
+#   mode under `mpirun -n 2`, and ruff. `make test` configures this and runs ctest.
+cmake_minimum_required(VERSION 3.20)
+project(fenics_active LANGUAGES NONE)
+enable_testing()
+
+set(PYTHON "${CMAKE_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python of the project environment")
+find_program(MPIEXEC NAMES mpirun mpiexec REQUIRED)
+set(MPI_ENV
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=true PYTHONDONTWRITEBYTECODE=1)
+
+add_test(NAME pytest-serial
+         COMMAND ${PYTHON} -m pytest -q --color=no tests
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME pytest-mpi2
+         COMMAND ${MPIEXEC} -n 2 ${PYTHON} -m pytest -q --color=no tests
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+file(GLOB DEMOS RELATIVE ${CMAKE_SOURCE_DIR}/demos ${CMAKE_SOURCE_DIR}/demos/*.py)
+foreach(demo ${DEMOS})
+  get_filename_component(name ${demo} NAME_WE)
+  add_test(NAME demo-${name}
+           COMMAND ${MPIEXEC} -n 2 ${PYTHON} demos/${demo} --quick
+                   --out ${CMAKE_BINARY_DIR}/demo-output/${name}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()
+
+add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})
+
+get_property(ALL_TESTS DIRECTORY PROPERTY TESTS)
+set_tests_properties(${ALL_TESTS} PROPERTIES ENVIRONMENT "${MPI_ENV}" TIMEOUT 2400)

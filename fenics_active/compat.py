@@ -1,0 +1,95 @@
+"""Every DOLFINx-version-specific call of fenics_active, in one place.
+
+fenics_active targets DOLFINx 0.9.0 (basix 0.9.0, FFCx 0.9.0, UFL 2024.2.0). When a later
+DOLFINx changes an API used here (gmshio's return value, the SNES helpers, ...), the change
+belongs in this module and nowhere else.
+"""
+
+from __future__ import annotations
+
+import dolfinx
+import dolfinx.fem.petsc
+import dolfinx.io.gmshio
+import ufl
+from mpi4py import MPI
+
+SUPPORTED = ("0.9",)
+
+_major_minor = ".".join(dolfinx.__version__.split(".")[:2])
+if _major_minor not in SUPPORTED:
+    raise ImportError(
+        f"fenics_active needs DOLFINx {' or '.join(SUPPORTED)}.x, found {dolfinx.__version__} "
+        f"at {dolfinx.__file__}. Run `make test` (or scripts/setup.sh) to set up DOLFINx 0.9.0."
+    )
+
+DOLFINX_VERSION = dolfinx.__version__
+
+
+def model_to_mesh(model, comm: MPI.Comm, rank: int, gdim: int = 3):
+    """Mesh, cell tags and facet tags from a gmsh model held on ``rank``.
+
+    The mesh is ghosted by shared facets: the edge terms of the bending work are interior
+    facet integrals, which DOLFINx can only assemble across ranks on such a mesh.
+    """
+    partitioner = dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+    mesh, cell_tags, facet_tags = dolfinx.io.gmshio.model_to_mesh(
+        model, comm, rank, gdim=gdim, partitioner=partitioner
+    )
+    return mesh, cell_tags, facet_tags
+
+
+def petsc_vec(u: dolfinx.fem.Function):
+    """The PETSc vector that shares memory with a Function's dofs."""
+    return u.x.petsc_vec
+
+
+def create_matrix(form):
+    return dolfinx.fem.petsc.create_matrix(form)
+
+
+def create_vector(form):
+    return dolfinx.fem.petsc.create_vector(form)
+
+
+def assemble_vector(b, form):
+    dolfinx.fem.petsc.assemble_vector(b, form)
+
+
+def assemble_matrix(A, form, bcs):
+    dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs)
+
+
+def apply_lifting(b, forms, bcs, x0, alpha):
+    dolfinx.fem.petsc.apply_lifting(b, forms, bcs=bcs, x0=x0, alpha=alpha)
+
+
+def set_bc(b, bcs, x0, alpha):
+    dolfinx.fem.petsc.set_bc(b, bcs, x0, alpha)
+
+
+def solve_linear(a, L, prefix: str, bcs=(), options=None) -> dolfinx.fem.Function:
+    """Solve a linear variational problem a(u, v) = L(v) (conjugate gradients by default)."""
+    opts = (
+        {"ksp_type": "cg", "pc_type": "jacobi", "ksp_rtol": 1e-12} if options is None else options
+    )
+    problem = dolfinx.fem.petsc.LinearProblem(a, L, bcs=list(bcs), petsc_options=opts)
+    problem.solver.setOptionsPrefix(prefix)
+    u = problem.solve()
+    if problem.solver.getConvergedReason() <= 0:
+        raise RuntimeError(
+            f"linear solve '{prefix}' failed: KSP reason {problem.solver.getConvergedReason()}"
+        )
+    return u
+
+
+def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):
+    """A triangle mesh in 3D from vertex arrays given on rank 0 (empty on other ranks)."""
+    import basix.ufl
+    import numpy as np
+
+    element = basix.ufl.element("Lagrange", "triangle", degree, shape=(3,))
+    partitioner = dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet)
+    if comm.rank != 0:
+        cells = np.empty((0, cells.shape[1]), dtype=np.int64)
+        points = np.empty((0, 3))
+    return dolfinx.mesh.create_mesh(comm, cells, points, ufl.Mesh(element), partitioner=partitioner)

@@ -1,0 +1,47 @@
+"""Turning UFL expressions into Functions for output (interpolation, L2 projection)."""
+
+from __future__ import annotations
+
+import dolfinx
+import ufl
+
+from fenics_active import compat
+
+
+def interpolate(expr, space, name: str) -> dolfinx.fem.Function:
+    """Interpolate a UFL expression into ``space`` at its interpolation points."""
+    f = dolfinx.fem.Function(space, name=name)
+    f.interpolate(dolfinx.fem.Expression(expr, space.element.interpolation_points()))
+    return f
+
+
+def output_space(mesh, shape=()):
+    """Continuous Lagrange space of the mesh's geometric degree: what XDMF stores."""
+    return dolfinx.fem.functionspace(mesh, ("Lagrange", mesh.geometry.cmap.degree, shape))
+
+
+def project(expr, space, name: str, measure=None) -> dolfinx.fem.Function:
+    """L2 projection of a (possibly discontinuous) UFL expression onto ``space``."""
+    u, v = ufl.TrialFunction(space), ufl.TestFunction(space)
+    dx = measure or ufl.dx(domain=space.mesh)
+    f = compat.solve_linear(ufl.inner(u, v) * dx, ufl.inner(expr, v) * dx, prefix="project_")
+    f.name = name
+    return f
+
+
+def norm(expr, mesh, measure=None) -> float:
+    """√∫ expr:expr over the mesh (all ranks)."""
+    from mpi4py import MPI
+
+    dx = measure or ufl.dx(domain=mesh)
+    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(ufl.inner(expr, expr) * dx))
+    return mesh.comm.allreduce(local, op=MPI.SUM) ** 0.5
+
+
+def integral(expr, mesh, measure=None) -> float:
+    """∫ expr over the mesh (all ranks)."""
+    from mpi4py import MPI
+
+    dx = measure or ufl.dx(domain=mesh)
+    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(expr * dx))
+    return mesh.comm.allreduce(local, op=MPI.SUM)

@@ -1,0 +1,99 @@
+"""Differential geometry of a deformed surface x = X + u, as UFL expressions.
+
+Conventions are those of Salbreux & Jülicher (2017), appendix ``AppendixDifferentialGeometry``
+(label ``MetricAndCurvature``): e_i = ∂_i x, g_ij = e_i·e_j, n = e_1×e_2/|e_1×e_2|,
+C_ij = -(∂_i∂_j x)·n (a sphere with outward normal has C_ij = g_ij/R), ε_ij = n·(e_i×e_j).
+
+The surface coordinates s^i are the reference coordinates ξ of each cell, so that the
+coordinates are convected with the material: X(ξ) is the mesh geometry and x(ξ) = X(ξ) + u(ξ).
+All tensors below are 2×2 component matrices in these coordinates, and scalar contractions
+of them are independent of the cell's parametrisation.
+
+Derivatives are taken with UFL's tangential calculus on the mesh: with the mesh Jacobian
+E_i = ∂X/∂ξ^i, e_i = (∇_s x) E_i, and for the normal component of the second derivatives,
+n·∂_i∂_j x = n_a (∇_s∇_s x_a)(E_i, E_j): the remaining term (∇_s x)(∂_i E_j) is tangent to
+the deformed surface because ∇_s x annihilates the reference normal. The identity holds on
+curved (second-order) cells, where ∂_i E_j ≠ 0, so the reference curvature of a curved mesh
+is computed, not assumed zero. On first-order (flat) cells C_ij vanishes inside each cell and
+the curvature sits on the edges, as the angle between neighbouring normals (`edge_angle`).
+"""
+
+from __future__ import annotations
+
+import ufl
+
+# ε^{ij} √g in any coordinates: the 2×2 rotation by +90°
+_LEVI_CIVITA = ufl.as_matrix(((0.0, 1.0), (-1.0, 0.0)))
+
+
+class SurfaceGeometry:
+    """Geometry of the surface with position ``x`` (a UFL vector on ``mesh``).
+
+    Attributes are UFL expressions: ``e`` (3×2, columns e_i), ``g``, ``g_inv``, ``sqrt_g``,
+    ``n``, ``C`` (C_ij), ``C_mixed`` (C_i^j as the matrix [i, j]), ``epsilon`` (ε_ij),
+    ``mean_curvature`` H = C_k^k / 2 and ``gaussian_curvature`` K = det C_i^j, and
+    ``area_ratio`` = dS / dS_mesh, the current area element per area element of the mesh.
+    """
+
+    def __init__(self, mesh, x):
+        self.mesh = mesh
+        self.x = x
+        E = ufl.Jacobian(mesh)  # 3×2: ∂X/∂ξ^i
+        F = ufl.grad(x)  # 3×3 tangential gradient on the mesh
+        self.e = F * E
+        self.g = self.e.T * self.e
+        self.g_inv = ufl.inv(self.g)
+        self.sqrt_g = ufl.sqrt(ufl.det(self.g))
+        cr = ufl.cross(self.e[:, 0], self.e[:, 1])
+        self.n = cr / ufl.sqrt(ufl.dot(cr, cr))
+        hess = ufl.grad(F)  # hess[a, b, c] = ∂_c ∂_b x_a
+        a, b, c, i, j = ufl.indices(5)
+        self.C = ufl.as_matrix(-self.n[a] * hess[a, b, c] * E[b, i] * E[c, j], (i, j))
+        self.C_mixed = self.C * self.g_inv  # [i, j] = C_ik g^kj = C_i^j
+        self.epsilon = self.sqrt_g * _LEVI_CIVITA  # ε_ij = n·(e_i × e_j)
+        self.mean_curvature = ufl.tr(self.C_mixed) / 2
+        self.gaussian_curvature = ufl.det(self.C_mixed)
+        sqrt_G = ufl.sqrt(ufl.det(E.T * E))
+        self.area_ratio = self.sqrt_g / sqrt_G
+
+    def dual_basis(self):
+        """e^i = g^{ij} e_j (3×2, columns e^i)."""
+        return self.e * self.g_inv
+
+    def ambient(self, T):
+        """The 3×3 Cartesian tensor e^i T_ij e^j of a covariant 2×2 tensor T_ij."""
+        d = self.dual_basis()
+        return d * T * d.T
+
+    def raise_both(self, T):
+        """T^{ij} = g^{ik} T_kl g^{lj}."""
+        return self.g_inv * T * self.g_inv
+
+    def trace(self, T):
+        """T_k^k = g^{ij} T_ij of a covariant tensor."""
+        return ufl.inner(self.g_inv, T)
+
+
+def edge_tangent(geom: SurfaceGeometry, reference_normal):
+    """Unit tangent of an interior edge in the deformed surface, seen from side '+'.
+
+    The reference tangent τ_0 = N × ν_0 (reference cell normal N, in-plane conormal ν_0 of
+    the mesh) is mapped by ∇_s x, which is continuous along the edge since x is continuous.
+    """
+    nu0 = ufl.FacetNormal(geom.mesh)
+    tau0 = ufl.cross(reference_normal("+"), nu0("+"))
+    t = ufl.dot(ufl.grad(geom.x)("+"), tau0)
+    return t / ufl.sqrt(ufl.dot(t, t))
+
+
+def edge_angle(geom: SurfaceGeometry, reference_normal):
+    """Signed angle θ between the normals of the two cells of an interior edge.
+
+    θ = atan2((n⁺ × n⁻)·t, n⁺·n⁻) with t the edge tangent seen from '+' (`edge_tangent`);
+    it does not depend on which cell is '+'. Its sign is that of the curvature C_νν across the
+    edge, so the edge carries the distributional curvature θ ν_i ν_j δ_E: on a convex surface
+    with outward normals θ > 0, and Σ_E θ_E |E| approximates ∫ C_k^k dS.
+    """
+    t = edge_tangent(geom, reference_normal)
+    n_p, n_m = geom.n("+"), geom.n("-")
+    return ufl.atan2(ufl.dot(ufl.cross(n_p, n_m), t), ufl.dot(n_p, n_m))

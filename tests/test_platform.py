@@ -1,0 +1,75 @@
+"""The platform: DOLFINx 0.9 and second derivatives on manifold meshes (FFCx #575)."""
+
+import dolfinx
+import numpy as np
+import ufl
+from conftest import grid_surface
+
+from fenics_active import fields, meshes
+from geometries import sphere
+
+# a quadratic vector field u_a(x) = x·A_a x / 2 + b_a·x, with ambient Hessians A_a
+HESSIANS = np.array(
+    [
+        [[2.0, 0.5, -1.0], [0.5, 1.0, 0.3], [-1.0, 0.3, -0.7]],
+        [[0.0, 1.2, 0.4], [1.2, -2.0, 0.0], [0.4, 0.0, 1.5]],
+        [[1.0, 0.0, 0.0], [0.0, 0.5, -0.8], [0.0, -0.8, 3.0]],
+    ]
+)
+
+
+def _quadratic(x):
+    return np.stack([0.5 * np.einsum("in,ij,jn->n", x, A, x) + x[0] - 2 * x[2] for A in HESSIANS])
+
+
+def _hessian_energy(mesh) -> float:
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", 2, (3,)))
+    u = dolfinx.fem.Function(V)
+    u.interpolate(_quadratic)
+    H = ufl.grad(ufl.grad(u))
+    return fields.integral(ufl.inner(H, H), mesh)
+
+
+def _exact_energy(normals, areas) -> float:
+    """Σ_cells |T| Σ_a |P A_a P|² with P = I - N⊗N the projector onto each flat cell."""
+    total = 0.0
+    for N, area in zip(normals, areas, strict=True):
+        P = np.eye(3) - np.outer(N, N)
+        total += area * sum(np.sum((P @ A @ P) ** 2) for A in HESSIANS)
+    return total
+
+
+def test_dolfinx_version():
+    assert dolfinx.__version__ == "0.9.0"
+
+
+def test_manifold_hessian_tilted_plane(comm):
+    """∫ ∇∇u : ∇∇u on a tilted plane equals |S| Σ_a |P A_a P|² exactly."""
+    mesh, _, _ = grid_surface(comm, lambda s, t: (s, t, 0.3 * s - 0.6 * t), n=3)
+    N = np.cross([1, 0, 0.3], [0, 1, -0.6])
+    N /= np.linalg.norm(N)
+    area = np.linalg.norm(np.cross([1, 0, 0.3], [0, 1, -0.6]))
+    exact = _exact_energy([N], [area])
+    assert abs(_hessian_energy(mesh) - exact) < 1e-11 * exact
+
+
+def test_manifold_hessian_polyhedral_sphere(comm):
+    """The same on a flat-faceted gmsh sphere, where every cell has its own tangent plane."""
+    mesh = sphere(radius=1.0, h=0.5, order=1, comm=comm).mesh
+    x = mesh.geometry.x
+    nowned = mesh.topology.index_map(2).size_local
+    p = x[mesh.geometry.dofmap[:nowned]]
+    cr = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    areas = 0.5 * np.linalg.norm(cr, axis=1)
+    exact = comm.allreduce(_exact_energy(cr / (2 * areas[:, None]), areas))
+    assert abs(_hessian_energy(mesh) - exact) < 1e-11 * exact
+
+
+def test_position_sees_curvature_of_curved_cells(comm):
+    """∇X is the tangential projector, and ∇∇X is not zero on second-order cells."""
+    mesh = sphere(radius=1.0, h=0.5, order=2, comm=comm).mesh
+    X = meshes.position(mesh)
+    n = X / ufl.sqrt(ufl.dot(X, X))
+    P = ufl.Identity(3) - ufl.outer(n, n)
+    assert fields.norm(ufl.grad(X) - P, mesh) < 0.02
+    assert fields.norm(ufl.grad(ufl.grad(X)), mesh) > 1.0
