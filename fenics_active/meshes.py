@@ -49,7 +49,7 @@ def _tagged(tags, tag: int, what: str, comm: MPI.Comm) -> np.ndarray:
         raise MeshError(f"the mesh has no {what} tags, so {what} tag {tag} cannot be found")
     found = tags.find(tag)
     if comm.allreduce(len(found), op=MPI.SUM) == 0:
-        known = sorted(set(comm.allreduce(list(np.unique(tags.values)), op=MPI.SUM)))
+        known = sorted({int(t) for t in comm.allreduce(list(np.unique(tags.values)), op=MPI.SUM)})
         raise MeshError(f"no {what} carries physical tag {tag}; the mesh has {what} tags {known}")
     return found
 
