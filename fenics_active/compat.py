@@ -7,6 +7,8 @@ belongs in this module and nowhere else.
 
 from __future__ import annotations
 
+import os
+
 import dolfinx
 import dolfinx.fem.petsc
 import dolfinx.io.gmshio
@@ -93,3 +95,13 @@ def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):
         cells = np.empty((0, cells.shape[1]), dtype=np.int64)
         points = np.empty((0, 3))
     return dolfinx.mesh.create_mesh(comm, cells, points, ufl.Mesh(element), partitioner=partitioner)
+
+
+# Shell residuals and Jacobians are long C kernels: gcc -O2 spends minutes on them, -O1 a
+# third of that for kernels within a few percent as fast (benchmarks/jit_flags.py measures it).
+JIT_OPTIONS = {"cffi_extra_compile_args": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0").split()}
+
+
+def form(ufl_form):
+    """Compile a UFL form with the project's JIT options."""
+    return dolfinx.fem.form(ufl_form, jit_options=JIT_OPTIONS)

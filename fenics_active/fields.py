@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dolfinx
+import numpy as np
 import ufl
 
 from fenics_active import compat
@@ -45,3 +46,27 @@ def integral(expr, mesh, measure=None) -> float:
     dx = measure or ufl.dx(domain=mesh)
     local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(expr * dx))
     return mesh.comm.allreduce(local, op=MPI.SUM)
+
+
+def evaluate(f, point) -> np.ndarray:
+    """Value of Function ``f`` at the point of the surface nearest to ``point``.
+
+    The nearest cell is searched on every rank (a point given on the exact surface may lie
+    slightly off a curved discrete one); the rank with the nearest cell evaluates and shares.
+    """
+    from mpi4py import MPI
+
+    mesh = f.function_space.mesh
+    p = np.asarray(point, dtype=float).reshape(1, 3)
+    tdim = mesh.topology.dim
+    ncells = mesh.topology.index_map(tdim).size_local
+    value, dist = None, np.inf
+    if ncells:
+        cells = np.arange(ncells, dtype=np.int32)
+        tree = dolfinx.geometry.bb_tree(mesh, tdim, cells)
+        mid = dolfinx.geometry.create_midpoint_tree(mesh, tdim, cells)
+        cell = dolfinx.geometry.compute_closest_entity(tree, mid, mesh, p)
+        dist = float(dolfinx.geometry.squared_distance(mesh, tdim, cell, p)[0])
+        value = f.eval(p, cell).ravel()
+    best = mesh.comm.allreduce((dist, mesh.comm.rank), op=MPI.MINLOC)
+    return mesh.comm.bcast(value, root=best[1])

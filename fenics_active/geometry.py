@@ -94,6 +94,9 @@ def edge_angle(geom: SurfaceGeometry, reference_normal):
     edge, so the edge carries the distributional curvature θ ν_i ν_j δ_E: on a convex surface
     with outward normals θ > 0, and Σ_E θ_E |E| approximates ∫ C_k^k dS.
     """
-    t = edge_tangent(geom, reference_normal)
-    n_p, n_m = geom.n("+"), geom.n("-")
-    return ufl.atan2(ufl.dot(ufl.cross(n_p, n_m), t), ufl.dot(n_p, n_m))
+    return angle_between(geom.n("+"), geom.n("-"), edge_tangent(geom, reference_normal))
+
+
+def angle_between(a, b, axis):
+    """Signed angle from unit vector ``a`` to unit vector ``b`` about ``axis`` (⊥ to both)."""
+    return ufl.atan2(ufl.dot(ufl.cross(a, b), axis), ufl.dot(a, b))

@@ -184,3 +184,16 @@ def position(mesh) -> dolfinx.fem.Function:
     X = dolfinx.fem.Function(V, name="X")
     X.interpolate(lambda x: x)
     return X
+
+
+def cell_diameter(mesh) -> dolfinx.fem.Function:
+    """Cell diameters (longest vertex distance) as a DG0 Function.
+
+    UFL's CellDiameter is not compiled by FFCx 0.9 on second-order cells; this works for both.
+    """
+    Q = dolfinx.fem.functionspace(mesh, ("Discontinuous Lagrange", 0))
+    h = dolfinx.fem.Function(Q, name="h")
+    cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+    h.x.array[: len(cells)] = dolfinx.cpp.mesh.h(mesh._cpp_object, mesh.topology.dim, cells)
+    h.x.scatter_forward()
+    return h

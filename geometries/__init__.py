@@ -5,5 +5,6 @@ Every builder runs gmsh on rank 0 only and returns a distributed, checked
 """
 
 from geometries.closed import sphere
+from geometries.flat import rectangle
 
-__all__ = ["sphere"]
+__all__ = ["rectangle", "sphere"]

@@ -22,9 +22,13 @@ def session(name: str, comm: MPI.Comm, rank: int = 0):
             gmsh.model.remove()
 
 
-def finish(comm: MPI.Comm, order: int, rank: int = 0) -> meshes.Surface:
-    """Mesh the model (on ``rank``) to the given geometric order and distribute it."""
+def finish(comm: MPI.Comm, order: int, rank: int = 0, mapping=None) -> meshes.Surface:
+    """Mesh the model (on ``rank``) to the given geometric order and distribute it.
+
+    ``mapping(x, y) -> (X, Y, Z)`` moves every node of a mesh made in the plane z = 0.
+    """
     import gmsh
+    import numpy as np
 
     if order not in (1, 2):
         raise ValueError(f"geometric order must be 1 or 2, got {order}")
@@ -32,6 +36,12 @@ def finish(comm: MPI.Comm, order: int, rank: int = 0) -> meshes.Surface:
         gmsh.model.mesh.generate(2)
         if order == 2:
             gmsh.model.mesh.setOrder(2)
+        if mapping is not None:
+            tags, coords, _ = gmsh.model.mesh.getNodes()
+            xyz = np.reshape(coords, (-1, 3))
+            mapped = np.stack(mapping(xyz[:, 0], xyz[:, 1]), axis=1)
+            for tag, p in zip(tags, mapped, strict=True):
+                gmsh.model.mesh.setNode(int(tag), p.tolist(), [])
     return meshes.from_gmsh(gmsh.model, comm, rank)
 
 

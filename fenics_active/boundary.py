@@ -1,0 +1,81 @@
+"""Edge conditions of a shell: clamped, simply supported, symmetry plane; free is the default.
+
+Each condition gives Dirichlet conditions on the displacement and, where the rotation of
+the edge is prescribed, ``target_normal(state, geom)``: the unit normal that the surface
+``geom`` (deformed or reference) must keep there. The normal is imposed weakly by the edge
+terms of `forms.InteriorPenalty.constrained`, since rotations are not degrees of freedom of
+a C0 displacement method; the angle to the target is measured against the same angle on the
+reference mesh, whose discrete normal is not exactly in a symmetry plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import numpy as np
+import ufl
+
+
+def _dofs(V, surface, tag, component=None):
+    facets = surface.facets(tag)
+    fdim = surface.mesh.topology.dim - 1
+    if component is None:
+        return dolfinx.fem.locate_dofs_topological(V, fdim, facets)
+    Vc = V.sub(component)
+    return dolfinx.fem.locate_dofs_topological(Vc, fdim, facets)
+
+
+def _fix(V, surface, tag, components):
+    bcs = []
+    for c in components:
+        dofs = _dofs(V, surface, tag, c)
+        bcs.append(dolfinx.fem.dirichletbc(dolfinx.default_scalar_type(0.0), dofs, V.sub(c)))
+    return bcs
+
+
+@dataclass
+class Clamped:
+    """u = 0 and n = N (the reference normal) on the edges tagged ``tag``."""
+
+    tag: int
+
+    def dirichlet(self, V, surface):
+        return _fix(V, surface, self.tag, (0, 1, 2))
+
+    def target_normal(self, state, geom):
+        return state.ref.n
+
+
+@dataclass
+class SimplySupported:
+    """The listed displacement ``components`` vanish (default all: a pinned edge); rotation free."""
+
+    tag: int
+    components: tuple = (0, 1, 2)
+
+    def dirichlet(self, V, surface):
+        return _fix(V, surface, self.tag, self.components)
+
+    def target_normal(self, state, geom):
+        return None
+
+
+@dataclass
+class Symmetry:
+    """A symmetry plane with normal along coordinate ``axis``: u_axis = 0 and n·e_axis = 0.
+
+    The surface must meet the plane at right angles in the reference configuration.
+    """
+
+    tag: int
+    axis: int
+
+    def dirichlet(self, V, surface):
+        return _fix(V, surface, self.tag, (self.axis,))
+
+    def target_normal(self, state, geom):
+        n = geom.n
+        p = ufl.as_vector(np.eye(3)[self.axis].tolist())
+        in_plane = n - ufl.dot(n, p) * p
+        return in_plane / ufl.sqrt(ufl.dot(in_plane, in_plane))

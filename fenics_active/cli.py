@@ -1,0 +1,44 @@
+"""The ``fenics-active`` command: ``fenics-active validate [CASE ...] [--json FILE]``."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+
+from mpi4py import MPI
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="fenics-active", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    val = sub.add_parser("validate", help="run validation cases with known answers")
+    val.add_argument("cases", nargs="*", help="case names (default: all)")
+    val.add_argument("--json", help="write the records to this JSON file")
+    val.add_argument("--level", default="full", choices=("full", "coarse"))
+    val.add_argument("--list", action="store_true", help="list the cases and stop")
+    args, _ = parser.parse_known_args(argv)  # unknown arguments are PETSc options
+
+    from fenics_active import io, validation
+    from fenics_active.solvers import root_print
+
+    comm = MPI.COMM_WORLD
+    say = root_print(comm)
+    if args.list:
+        say("\n".join(sorted(validation.load_cases())))
+        return 0
+    try:
+        records = validation.run(args.cases, args.level, log=say)
+    except (KeyError, ValueError) as e:
+        say(f"fenics-active validate: {e}")
+        return 2
+    say(validation.table(records))
+    if args.json:
+        io.write_json(args.json, [dataclasses.asdict(r) for r in records], comm)
+    failed = [r for r in records if not r.passed]
+    say(f"{len(records) - len(failed)} passed, {len(failed)} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""The residual of the covariant virtual work (Salbreux & Jülicher 2017, label ``VirtualWork2``).
+
+R(u; δu) = ∫_S ( t̄^{ij} δg_ij/2 + m̄^i_j δC_i^j + m_n^i ε^j_k δΓ^k_ij/2 ) dS
+           + edge terms of the C0 interior penalty method − external work.
+
+δg, δC_i^j and δΓ are Gateaux derivatives of the discrete geometry in the direction of the
+test function. The builder knows nothing about which laws exist: it takes the summed
+`laws.Stresses`; a term no law supplies is left out of the form.
+
+Bending with continuous elements (C0 interior penalty, Engel et al. 2002; Noels & Radovitzky
+2008 for nonlinear shells). Inside a cell the curvature is C_i^j of the cell; on an interior
+edge the surface has a kink of angle θ (`geometry.edge_angle`), a curvature θ μ_i μ_j δ_E
+across the edge with unit conormal μ. The edge terms, per reference edge length ds0, are
+
+    {m̄_μμ λ} δθ  +  δ{m̄_μμ λ} (θ - θ0)  +  β D / h_E (θ - θ0) δθ
+
+with {·} the average of the two cells, λ = dl/ds0 the stretch of the edge, θ0 the edge angle
+of the reference surface (a curved first-order mesh has θ0 ≠ 0: the jump is measured against
+the reference jump, never against zero), D the bending stiffness of the laws and h_E the
+mean diameter of the two cells. The first term is the work of the moment on the edge's
+curvature (consistency); the second makes the method symmetric for laws derived from an
+energy and vanishes at the exact solution (θ = θ0); the third is the penalty. Edges whose
+rotation is prescribed (clamped, symmetry planes) carry the same three terms with the
+prescribed normal in place of the missing neighbour.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ufl
+
+from fenics_active.geometry import angle_between, edge_angle, edge_tangent
+
+
+def _sum(terms):
+    terms = [t for t in terms if t is not None]
+    return sum(terms[1:], terms[0]) if terms else None
+
+
+def internal_work_density(state, stresses, v):
+    """t̄^{ij} δg_ij/2 + m̄^i_j δC_i^j + m_n^i ε^j_k δΓ^k_ij/2, per unit deformed area."""
+    u, cur = state.u, state.cur
+    terms = []
+    if stresses.tension is not None:
+        terms.append(ufl.inner(stresses.tension, ufl.derivative(cur.g, u, v)) / 2)
+    if stresses.moment is not None:
+        terms.append(ufl.inner(stresses.moment, ufl.derivative(cur.C_mixed, u, v)))
+    if stresses.normal_torque is not None:
+        i, j, k = ufl.indices(3)
+        eps_mixed = cur.g_inv * cur.epsilon  # ε^j_k
+        dGamma = ufl.derivative(state.christoffel_change, u, v)
+        rot = ufl.as_vector(eps_mixed[j, k] * dGamma[k, i, j] / 2, i)
+        terms.append(ufl.dot(stresses.normal_torque, rot))
+    return _sum(terms)
+
+
+def _normal_moment(cur, moment, mu, side):
+    """m̄_μμ = m̄^i_j μ_i μ^j on one side of a facet (side: '+', '-' or None)."""
+    r = (lambda f: f(side)) if side else (lambda f: f)
+    e, dual, m = r(cur.e), r(cur.dual_basis()), r(moment)
+    return ufl.dot(e.T * mu, m * (dual.T * mu))
+
+
+@dataclass
+class InteriorPenalty:
+    """Edge terms of the C0 interior penalty method (see the module docstring).
+
+    beta: the dimensionless penalty β (the method is consistent for any β; β must be large
+    enough for stability: 10 is the common choice for quadratic elements and is not tuned).
+    symmetric: include the symmetrising term δ{m̄_μμ λ}(θ - θ0).
+    """
+
+    beta: float = 10.0
+    symmetric: bool = True
+    cell_diameter: object = None  # a DG0 Function (`meshes.cell_diameter`), set by the problem
+
+    def interior(self, state, moment, v, D, N, dS):
+        """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`)."""
+        cur, ref, u = state.cur, state.ref, state.u
+        t_raw = ufl.dot(ufl.grad(cur.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
+        lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
+        t = edge_tangent(cur, N)
+        mu_p, mu_m = ufl.cross(t, cur.n("+")), -ufl.cross(t, cur.n("-"))
+        mean_moment = None
+        if moment is not None:
+            mean_moment = (
+                lam
+                * (_normal_moment(cur, moment, mu_p, "+") + _normal_moment(cur, moment, mu_m, "-"))
+                / 2
+            )
+        jump = edge_angle(cur, N) - edge_angle(ref, N)
+        h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
+        return self._terms(mean_moment, jump, u, v, D, h) * dS
+
+    def constrained(self, state, moment, v, D, N, target, ds):
+        """Terms on boundary edges whose normal is prescribed: ``target(geom)`` gives the unit
+        normal required of the surface ``geom``; the jump is the angle from n to it, minus the
+        same angle on the reference surface."""
+        cur, ref, u = state.cur, state.ref, state.u
+        tau0 = ufl.cross(N, ufl.FacetNormal(state.mesh))
+        t_raw = ufl.dot(ufl.grad(cur.x), tau0)
+        lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
+        mean_moment = None
+        if moment is not None:
+            mean_moment = lam * _normal_moment(cur, moment, ufl.cross(t_raw / lam, cur.n), None)
+        jump = angle_between(cur.n, target(cur), t_raw / lam) - angle_between(
+            ref.n, target(ref), tau0
+        )
+        return self._terms(mean_moment, jump, u, v, D, self.cell_diameter) * ds
+
+    def _terms(self, mean_moment, jump, u, v, D, h):
+        dtheta = ufl.derivative(jump, u, v)
+        terms = []
+        if mean_moment is not None:
+            terms.append(mean_moment * dtheta)
+            if self.symmetric:
+                terms.append(ufl.derivative(mean_moment, u, v) * jump)
+        if D > 0:
+            terms.append(self.beta * D / h * jump * dtheta)
+        return _sum(terms) if terms else 0 * dtheta

@@ -1,0 +1,63 @@
+"""The stress triple of the virtual work, and how laws combine."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import dolfinx
+import ufl
+
+
+class CoefficientError(ValueError):
+    """A constitutive coefficient that is not finite or not thermodynamically admissible."""
+
+
+@dataclass
+class Stresses:
+    """t̄^{ij} (2×2 contravariant), m̄^i_j (2×2, [i, j]) and m_n^i (2-vector); None = absent.
+
+    All are per unit length of the deformed surface, in the convected coordinates of the cell
+    (label ``VirtualWork2``).
+    """
+
+    tension: ufl.core.expr.Expr | None = None
+    moment: ufl.core.expr.Expr | None = None
+    normal_torque: ufl.core.expr.Expr | None = None
+
+    def __add__(self, other: Stresses) -> Stresses:
+        def add(a, b):
+            return b if a is None else a if b is None else a + b
+
+        return Stresses(
+            add(self.tension, other.tension),
+            add(self.moment, other.moment),
+            add(self.normal_torque, other.normal_torque),
+        )
+
+
+def combine(laws, state) -> Stresses:
+    """Sum of the stresses of ``laws`` at ``state``."""
+    total = Stresses()
+    for law in laws:
+        total = total + law.stresses(state)
+    return total
+
+
+def finite(name: str, value) -> None:
+    """Refuse a NaN or infinite coefficient (floats and Constants are checked)."""
+    if isinstance(value, dolfinx.fem.Constant):
+        values = value.value.ravel().tolist()
+    elif isinstance(value, (int, float)):
+        values = [value]
+    else:
+        return  # an expression or Function: checked where it is evaluated
+    if not all(math.isfinite(v) for v in values):
+        raise CoefficientError(f"coefficient {name} = {value!r} is not finite")
+
+
+def as_ufl(value, mesh):
+    """A number as a dolfinx Constant on ``mesh`` (so it can change without recompiling)."""
+    if isinstance(value, (int, float)):
+        return dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(value))
+    return value

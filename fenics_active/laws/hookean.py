@@ -1,0 +1,108 @@
+"""Hookean elastic shell of Salbreux & Jülicher (2017), labels ``ElasticConstitutiveEquationtij``,
+``ElasticConstitutiveEquationmij``, ``ElasticConstitutiveEquationmn`` (symmetry classes 0 and UD).
+
+Linear law of the paper (indices moved with g):
+    t̄^{ij} = E1 u^{ij} + E2 u_k^k g^{ij} + G1 c^{ij} + G2 c_k^k g^{ij}
+    m̄^{ij} = K1 u^{ij} + K2 u_k^k g^{ij} + F1 c^{ij} + F2 c_k^k g^{ij}
+    m_n^i  = H1 Ω^i
+
+Large deformation (a departure from the paper, which states the law to first order in u):
+the same expressions are taken as Lagrangian stresses of the Green–Lagrange strain u_ij, the
+mixed curvature change κ_i^j = C_i^j - C0_i^j and Ω_i (`kinematics.ShellState`), with
+indices moved by the *reference* metric G and divided by the area ratio J = dS/dS_0 to give
+stresses per deformed length:
+    t̄ = S/J,  S^{ij} = E1 U^{ij} + E2 (G^{kl}u_kl) G^{ij} + G1 c^{ij}_G + G2 κ_k^k G^{ij}
+    m̄^i_j = M^{ik} G_kj / J,
+    M^{ij} = K1 U^{ij} + K2 (G^{kl}u_kl) G^{ij} + F1 c^{ij}_G + F2 κ_k^k G^{ij}
+    m_n^i = H1 G^{ij} Ω_j / J
+with U = G⁻¹ u G⁻¹ and c_G = G⁻¹ c G⁻¹. To first order in u, J = 1 + O(u) and G = g + O(u),
+so this is the paper's law (tested in tests/test_laws.py). With K = G = H = 0 the elastic
+part derives from the energy (E1/2) u:u + (E2/2)(tr u)² + (F1/2) κ:κ + (F2/2)(tr κ)² per
+reference area, a Saint Venant–Kirchhoff membrane with a Koiter bending energy.
+"""
+
+from __future__ import annotations
+
+import ufl
+
+from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
+
+_NAMES = ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2", "H1")
+
+
+class HookeanShell:
+    """Hookean shell with moduli E1, E2 (membrane), F1, F2 (bending), G1, G2, K1, K2
+    (up-down couplings, class UD) and H1 (normal torque). Moduli that are zero cost nothing."""
+
+    def __init__(self, **moduli):
+        unknown = set(moduli) - set(_NAMES)
+        if unknown:
+            raise TypeError(f"unknown moduli {sorted(unknown)}; the Hookean shell has {_NAMES}")
+        self.moduli = {
+            k: v for k, v in moduli.items() if not (isinstance(v, (int, float)) and v == 0)
+        }
+        for k, v in self.moduli.items():
+            finite(k, v)
+        self._check_admissible()
+
+    @classmethod
+    def koiter(cls, E: float, nu: float, thickness: float):
+        """Koiter's moduli of an isotropic plate of Young's modulus E, Poisson ratio ν."""
+        for name, value in (("E", E), ("nu", nu), ("thickness", thickness)):
+            finite(name, value)
+        if not E > 0 or not thickness > 0:
+            raise CoefficientError(
+                f"Young's modulus and thickness must be positive, got E={E}, thickness={thickness}"
+            )
+        if not -1 < nu < 0.5 + 1e-15:
+            raise CoefficientError(f"Poisson ratio must lie in (-1, 1/2], got nu={nu}")
+        h = thickness
+        return cls(
+            E1=E * h / (1 + nu),
+            E2=E * h * nu / (1 - nu**2),
+            F1=E * h**3 / (12 * (1 + nu)),
+            F2=E * h**3 * nu / (12 * (1 - nu**2)),
+        )
+
+    def _check_admissible(self):
+        m = {k: v for k, v in self.moduli.items() if isinstance(v, (int, float))}
+        get = lambda k: m.get(k, 0.0)  # noqa: E731
+        for shear, bulk, what in (("E1", "E2", "membrane"), ("F1", "F2", "bending")):
+            given = shear in m or bulk in m
+            if given and not (get(shear) > 0 and get(shear) + 2 * get(bulk) > 0):
+                raise CoefficientError(
+                    f"{what} moduli violate positive energy: need {shear} > 0 and "
+                    f"{shear} + 2 {bulk} > 0, got {shear}={get(shear)}, {bulk}={get(bulk)}"
+                )
+        if get("H1") < 0:
+            raise CoefficientError(f"H1 must be non-negative, got {get('H1')}")
+
+    def bending_scale(self) -> float:
+        m = self.moduli
+        f = m.get("F1", 0.0) + m.get("F2", 0.0)
+        return float(f) if isinstance(f, (int, float)) else 0.0
+
+    def stresses(self, state) -> Stresses:
+        mod = {k: as_ufl(v, state.mesh) for k, v in self.moduli.items()}
+        G_inv, G = state.ref.g_inv, state.ref.g
+        u = state.strain
+        U, tr_u = G_inv * u * G_inv, ufl.inner(G_inv, u)
+        cG = G_inv * state.lowered_bending_strain() * G_inv
+        tr_k = ufl.tr(state.bending_strain)
+        J = state.area_ratio
+
+        def combo(a, b, c, d):
+            terms = [(a, U), (b, tr_u * G_inv), (c, cG), (d, tr_k * G_inv)]
+            present = [mod[k] * t for k, t in terms if k in mod]
+            return sum(present[1:], present[0]) if present else None
+
+        S = combo("E1", "E2", "G1", "G2")
+        M = combo("K1", "K2", "F1", "F2")
+        mn = None
+        if "H1" in mod:
+            mn = mod["H1"] * G_inv * state.rotation_gradient / J
+        return Stresses(
+            tension=None if S is None else S / J,
+            moment=None if M is None else M * G / J,
+            normal_torque=mn,
+        )

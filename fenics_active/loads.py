@@ -1,0 +1,86 @@
+"""External loads; their work enters the residual with a minus sign.
+
+Every load is scaled by the problem's load factor (a Constant), which continuation walks
+from 0 to 1. Loads given per unit area or length refer to the reference surface, except the
+follower pressure, which acts on the deformed area along the deformed normal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import numpy as np
+import ufl
+
+from fenics_active.geometry import angle_between
+
+
+@dataclass
+class FollowerPressure:
+    """Pressure p pushing along the normal n (outward for a closed surface when p > 0)."""
+
+    pressure: float
+
+    def work(self, state, v, measures):
+        return self.pressure * ufl.dot(state.cur.n, v) * state.area_ratio * measures.dx
+
+
+@dataclass
+class SurfaceForce:
+    """A dead force per unit reference area (for example self-weight)."""
+
+    force: tuple
+
+    def work(self, state, v, measures):
+        return ufl.dot(ufl.as_vector(self.force), v) * measures.dx
+
+
+@dataclass
+class LineForce:
+    """A dead force per unit reference length on the edges tagged ``tag``."""
+
+    tag: int
+    force: tuple
+
+    def work(self, state, v, measures):
+        return ufl.dot(ufl.as_vector(self.force), v) * measures.ds(self.tag)
+
+
+@dataclass
+class LineMoment:
+    """A moment per unit reference length about the edge tangent t = N × ν (right hand).
+
+    Its work is M δφ with φ the rotation of the normal about t from its reference direction.
+    """
+
+    tag: int
+    moment: float
+
+    def work(self, state, v, measures):
+        N = measures.reference_normal
+        t = ufl.dot(ufl.grad(state.cur.x), ufl.cross(N, ufl.FacetNormal(state.mesh)))
+        phi = angle_between(state.ref.n, state.cur.n, t / ufl.sqrt(ufl.dot(t, t)))
+        return self.moment * ufl.derivative(phi, state.u, v) * measures.ds(self.tag)
+
+
+@dataclass
+class PointForce:
+    """A force on the mesh vertex at ``point`` (DOLFINx 0.9 has no point-source form).
+
+    The vertex must be a mesh node: the force goes to the dofs located there.
+    """
+
+    point: tuple
+    force: tuple
+
+    def nodal(self, V):
+        p = np.asarray(self.point, dtype=float)
+        scale = np.max(np.ptp(V.mesh.geometry.x, axis=0)) if V.mesh.geometry.x.size else 1.0
+        dofs = dolfinx.fem.locate_dofs_geometrical(
+            V, lambda x: np.linalg.norm(x.T - p, axis=1) < 1e-8 * max(scale, 1.0)
+        )
+        found = V.mesh.comm.allreduce(len(dofs) > 0)
+        if not found:
+            raise ValueError(f"point force at {self.point}: no mesh node there")
+        return dofs, np.asarray(self.force, dtype=float)

@@ -1,0 +1,126 @@
+"""A quasi-static shell problem: surface, laws, edge conditions and loads → residual → SNES.
+
+    problem = ShellProblem(surface, laws=[HookeanShell.koiter(E, nu, h)],
+                           boundary=[Clamped(LEFT)], loads=[LineMoment(RIGHT, M)])
+    problem.solve_continuation(targets=[0.25, 0.5, 1.0])
+
+The residual is assembled from `forms` (virtual work, label ``VirtualWork2``) and the
+Jacobian is its derivative. The load factor (``problem.load_factor``) multiplies every load.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+from fenics_active import compat, fields, meshes, solvers
+from fenics_active.forms import InteriorPenalty, internal_work_density
+from fenics_active.kinematics import ShellState
+from fenics_active.laws import combine
+
+
+@dataclass
+class Measures:
+    dx: ufl.Measure
+    ds: ufl.Measure
+    reference_normal: ufl.core.expr.Expr
+
+
+class ShellProblem:
+    """Displacement u in P``degree`` vectors on the surface (quadratic by default)."""
+
+    def __init__(
+        self,
+        surface,
+        laws,
+        boundary=(),
+        loads=(),
+        degree=2,
+        penalty=None,
+        prefix="shell_",
+        options=None,
+        quadrature_degree=None,
+    ):
+        mesh = surface.mesh
+        self.surface, self.mesh, self.laws = surface, mesh, list(laws)
+        self.boundary, self.loads = list(boundary), list(loads)
+        self.V = meshes.vector_space(mesh, degree)
+        self.u = dolfinx.fem.Function(self.V, name="displacement")
+        self.v = ufl.TestFunction(self.V)
+        self.state = ShellState(mesh, self.u)
+        self.load_factor = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
+        self.penalty = penalty or InteriorPenalty()
+        if self.penalty.cell_diameter is None:
+            self.penalty.cell_diameter = meshes.cell_diameter(mesh)
+        md = {"quadrature_degree": quadrature_degree} if quadrature_degree else {}
+        N = meshes.reference_normal(mesh)
+        self.measures = Measures(
+            ufl.dx(domain=mesh, metadata=md),
+            ufl.ds(domain=mesh, subdomain_data=surface.facet_tags, metadata=md),
+            N,
+        )
+        self.stresses = combine(self.laws, self.state)
+        self.residual = self._residual(N, md)
+        bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
+        self.bcs = bcs
+        self._point = [p.nodal(self.V) for p in self.loads if hasattr(p, "nodal")]
+        self.solver = solvers.NewtonSolver(
+            self.residual,
+            self.u,
+            bcs,
+            prefix=prefix,
+            options=options,
+            nodal_loads=self._nodal_vector if self._point else None,
+        )
+
+    def bending_scale(self) -> float:
+        return sum(law.bending_scale() for law in self.laws)
+
+    def _residual(self, N, md):
+        s, st, v, ms = self.state, self.stresses, self.v, self.measures
+        density = internal_work_density(s, st, v)
+        R = density * s.area_ratio * ms.dx if density is not None else 0
+        D = self.bending_scale()
+        R += self.penalty.interior(s, st.moment, v, D, N, ufl.dS(domain=self.mesh, metadata=md))
+        for b in self.boundary:
+            if b.target_normal(s, s.ref) is not None:
+                target = lambda geom, b=b: b.target_normal(s, geom)  # noqa: E731
+                R += self.penalty.constrained(s, st.moment, v, D, N, target, ms.ds(b.tag))
+        for load in self.loads:
+            if hasattr(load, "work"):
+                R -= self.load_factor * load.work(s, v, ms)
+        return R
+
+    def _nodal_vector(self):
+        b = compat.create_vector(self.solver.F)
+        with b.localForm() as local:
+            local.set(0.0)
+        bs, nowned = self.V.dofmap.index_map_bs, self.V.dofmap.index_map.size_local
+        for dofs, force in self._point:
+            owned = dofs[dofs < nowned]
+            for k in range(bs):
+                b.array[owned * bs + k] += float(self.load_factor.value) * force[k]
+        return b
+
+    def set_load_factor(self, value: float) -> None:
+        self.load_factor.value = value
+
+    def solve(self) -> solvers.SolveReport:
+        return self.solver.solve()
+
+    def continuation(self, set_parameter=None, control=None, log=None):
+        """A `solvers.Continuation` on the load factor (or on ``set_parameter``)."""
+        return solvers.Continuation(
+            self.solver,
+            set_parameter or self.set_load_factor,
+            control or solvers.StepControl(),
+            log=log,
+        )
+
+    def evaluate(self, point) -> np.ndarray:
+        """u at ``point`` (a 3-vector on the surface), the same on every rank."""
+        return fields.evaluate(self.u, point)

@@ -1,0 +1,117 @@
+"""The validation registry: named cases with exact or published answers.
+
+A case is a function ``case(level) -> list[Record]`` registered with `register`. ``level`` is
+"full" (the resolution at which the issue's tolerance is checked; the CLI's default) or
+"coarse" (the same case on coarser meshes, run by pytest, with its own stated tolerance).
+`fenics-active validate` runs cases and prints a table; ``--json`` writes the records.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+
+from mpi4py import MPI
+
+CASES: dict[str, Callable] = {}
+LEVELS = ("full", "coarse")
+
+
+@dataclasses.dataclass
+class Record:
+    case: str
+    quantity: str
+    value: float
+    reference: float
+    relative_error: float
+    tolerance: float
+    passed: bool
+    dofs: int
+    ranks: int
+    snes_iterations: int
+    wall_s: float
+
+
+def register(name: str):
+    def decorate(fn):
+        CASES[name] = fn
+        return fn
+
+    return decorate
+
+
+def record(case, quantity, value, reference, tolerance, run, scale=None) -> Record:
+    """A Record; the relative error is |value - reference| / scale (default |reference|)."""
+    scale = abs(reference) if scale is None else scale
+    err = abs(value - reference) / scale
+    return Record(
+        case,
+        quantity,
+        float(value),
+        float(reference),
+        float(err),
+        float(tolerance),
+        bool(err <= tolerance),
+        run.dofs,
+        run.ranks,
+        run.iterations,
+        run.wall_s,
+    )
+
+
+@dataclasses.dataclass
+class RunStats:
+    """DOFs, ranks, total SNES iterations and wall time of one case's solves."""
+
+    dofs: int = 0
+    ranks: int = MPI.COMM_WORLD.size
+    iterations: int = 0
+    wall_s: float = 0.0
+    _t0: float = dataclasses.field(default_factory=time.perf_counter)
+
+    def add(self, history, dofs):
+        self.dofs = dofs
+        self.iterations += sum(r.report.iterations for r in history)
+
+    def stop(self):
+        self.wall_s = time.perf_counter() - self._t0
+        return self
+
+
+def load_cases() -> dict[str, Callable]:
+    """Import the modules that register cases; the registry."""
+    from fenics_active.validation import elastic, surfaces  # noqa: F401
+
+    return CASES
+
+
+def run(names=None, level="full", log=print) -> list[Record]:
+    load_cases()
+    names = names if names else list(CASES)
+    unknown = [n for n in names if n not in CASES]
+    if unknown:
+        raise KeyError(f"unknown case(s) {unknown}; known: {sorted(CASES)}")
+    if level not in LEVELS:
+        raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
+    records = []
+    for name in names:
+        log(f"== {name} ({level})")
+        records += CASES[name](level)
+    return records
+
+
+def table(records) -> str:
+    head = (
+        f"{'case':<14} {'quantity':<36} {'value':>11} {'reference':>11} {'rel.err':>9} "
+        f"{'tol':>8}  ok    dofs ranks  its  wall_s"
+    )
+    lines = [head, "-" * len(head)]
+    for r in records:
+        ok = "yes" if r.passed else "NO "
+        lines.append(
+            f"{r.case:<14} {r.quantity:<36} {r.value:11.5g} {r.reference:11.5g} "
+            f"{r.relative_error:9.2e} {r.tolerance:8.1e}  {ok} {r.dofs:7d} {r.ranks:5d} "
+            f"{r.snes_iterations:4d} {r.wall_s:7.1f}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,248 @@
+"""Elastic Koiter shells with exact or published answers (shared/reference/benchmarks.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+
+from fenics_active import solvers
+from fenics_active.boundary import Clamped, SimplySupported, Symmetry
+from fenics_active.laws import ActiveSurface, HookeanShell
+from fenics_active.loads import LineForce, LineMoment, SurfaceForce
+from fenics_active.problem import ShellProblem
+from fenics_active.validation import RunStats, record, register
+from geometries import flat
+from geometries.curved import cylinder_sector, slit_annulus
+
+QUADRATURE = 4  # exact for the P2 mass terms, standard for P2 shells
+
+
+def _solve(problem, targets, control, stats, set_parameter=None, on_target=None):
+    log = solvers.root_print(problem.mesh.comm)
+    cont = problem.continuation(set_parameter=set_parameter, control=control, log=log)
+    history = cont.run(targets, on_target=on_target)
+    stats.add(history, problem.solver.dofs)
+    return history
+
+
+@register("rollup-moment")
+def rollup_moment(level: str):
+    """E1: cantilever rolled into a circle by an end moment (Sze, Liu & Lo 2004)."""
+    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
+    M_max = 2 * np.pi * (E * t**3 / 12) / L
+    nx, tol = (96, 1e-3) if level == "full" else (48, 5e-3)
+    stats = RunStats()
+    surface = flat.rectangle(L, b, nx, 2, order=1)
+    # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(E, 0.0, t)],
+        boundary=[Clamped(flat.LEFT)],
+        loads=[LineMoment(flat.RIGHT, -M_max)],
+        quadrature_degree=QUADRATURE,
+    )
+    tips = {}
+    _solve(
+        problem,
+        [0.25, 0.5, 0.75, 1.0],
+        solvers.StepControl(initial=0.05, maximum=0.1),
+        stats,
+        on_target=lambda m, _: tips.__setitem__(m, problem.evaluate((L, b / 2, 0.0))),
+    )
+    stats.stop()
+    out = []
+    for m, u in tips.items():
+        a = 2 * np.pi * m
+        exact = (L * (np.sin(a) / a - 1), L * (1 - np.cos(a)) / a)
+        for k, name in ((0, "u_x"), (2, "u_z")):
+            out.append(
+                record(
+                    "rollup-moment",
+                    f"tip {name} at m={m:g} (err/L)",
+                    u[k],
+                    exact[k // 2],
+                    tol,
+                    stats,
+                    scale=L,
+                )
+            )
+    return out
+
+
+def _band(mesh, a, w):
+    x = ufl.SpatialCoordinate(mesh)
+    return ufl.conditional(ufl.And(ufl.ge(x[0], a - 1e-9), ufl.le(x[0], a + w + 1e-9)), 1.0, 0.0)
+
+
+@register("active-hinge")
+def active_hinge(level: str):
+    """E2: a band of active torque ζ_c Δμ folds a plate in plane strain; and, with the band
+    over the whole plate, rolls it into a full circle at |ζ_c Δμ| = 2π (F1 + F2)/L."""
+    import dolfinx
+
+    L, b, t, E, nu = 10.0, 1.0, 0.1, 1.0e4, 0.3
+    F = E * t**3 / (12 * (1 - nu**2))  # F1 + F2 of Koiter's moduli
+    nx, tol = (80, 1e-3) if level == "full" else (40, 1e-2)
+    out = []
+    for label, (a, w), torque in (
+        ("fold", (4.0, 2.0), 0.5 * F),
+        ("roll-up", (0.0, L), 2 * np.pi * F / L),
+    ):
+        stats = RunStats()
+        surface = flat.rectangle(L, b, nx, 1, order=1)
+        amplitude = dolfinx.fem.Constant(surface.mesh, 0.0)
+        laws = [
+            HookeanShell.koiter(E, nu, t),
+            ActiveSurface(amplitude * _band(surface.mesh, a, w), zeta_c=1.0),
+        ]
+        plane_strain = [Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
+        problem = ShellProblem(
+            surface,
+            laws,
+            boundary=[Clamped(flat.LEFT), *plane_strain],
+            quadrature_degree=QUADRATURE,
+        )
+        _solve(
+            problem,
+            [1.0],
+            solvers.StepControl(initial=0.1, maximum=0.25, easy_iterations=8),
+            stats,
+            set_parameter=lambda lam, A=amplitude, T=torque: setattr(A, "value", lam * T),
+        )
+        stats.stop()
+        if label == "fold":
+            # the part beyond the band stays flat: its slope is the fold angle
+            p0 = np.array([L - 1.0, b / 2, 0.0])
+            p1 = np.array([L, b / 2, 0.0])
+            x0, x1 = p0 + problem.evaluate(p0), p1 + problem.evaluate(p1)
+            angle = np.arctan2(x1[2] - x0[2], x1[0] - x0[0])
+            out.append(
+                record(
+                    "active-hinge",
+                    "fold angle θ = w|ζcΔμ|/(F1+F2)",
+                    angle,
+                    w * torque / F,
+                    tol,
+                    stats,
+                )
+            )
+        else:
+            # a full circle of circumference L: the free end returns to the clamp
+            tip = problem.evaluate((L, b / 2, 0.0))
+            out.append(
+                record(
+                    "active-hinge",
+                    "roll-up: tip gap |x(L)-x(0)| / L",
+                    np.linalg.norm(tip + np.array([L, 0, 0])) / L,
+                    0.0,
+                    tol,
+                    stats,
+                    scale=1.0,
+                )
+            )
+    return out
+
+
+@register("end-shear")
+def end_shear(level: str):
+    """N1: cantilever under a dead end shear force P (Sze et al. 2004, S4R reference)."""
+    L, b, t, E, P = 10.0, 1.0, 0.1, 1.2e6, 4.0
+    nx, tol = (64, 1e-2) if level == "full" else (16, 3e-2)
+    stats = RunStats()
+    surface = flat.rectangle(L, b, nx, 2, order=1)
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(E, 0.0, t)],
+        boundary=[Clamped(flat.LEFT)],
+        loads=[LineForce(flat.RIGHT, (0.0, 0.0, P / b))],
+        quadrature_degree=QUADRATURE,
+    )
+    _solve(problem, [1.0], solvers.StepControl(initial=0.1, maximum=0.25, easy_iterations=8), stats)
+    stats.stop()
+    tip = problem.evaluate((L, b / 2, 0.0))
+    return [
+        record("end-shear", "tip -u_x at P_max", -tip[0], 3.286, tol, stats),
+        record("end-shear", "tip u_z at P_max", tip[2], 6.698, tol, stats),
+    ]
+
+
+@register("slit-annular")
+def slit_annular(level: str):
+    """N2: slit annular plate lifted by a line force on one lip of the slit (Sze et al. 2004)."""
+    t, E, q = 0.03, 2.1e7, 0.8
+    (nr, nt), tol = ((6, 40), 1e-2) if level == "full" else ((3, 16), 5e-2)
+    stats = RunStats()
+    surface = slit_annulus(6.0, 10.0, nr, nt, order=2)
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(E, 0.0, t)],
+        boundary=[Clamped(flat.BOTTOM)],
+        loads=[LineForce(flat.TOP, (0.0, 0.0, q))],
+        quadrature_degree=QUADRATURE,
+    )
+    _solve(problem, [1.0], solvers.StepControl(initial=0.05, maximum=0.2, easy_iterations=8), stats)
+    stats.stop()
+    lip = _lip_displacement(problem)
+    return [
+        record("slit-annular", "u_z at R=6 on the loaded lip", lip(6.0), 13.891, tol, stats),
+        record("slit-annular", "u_z at R=10 on the loaded lip", lip(10.0), 17.528, tol, stats),
+    ]
+
+
+def _lip_displacement(problem):
+    """u_z at radius r on the loaded lip (θ = 2π), which coincides in space with the clamped one."""
+    import dolfinx
+    from mpi4py import MPI
+
+    V, u = problem.V, problem.u
+    lip = problem.surface.facets(flat.TOP)
+    dofs = dolfinx.fem.locate_dofs_topological(V, 1, lip)
+    x = V.tabulate_dof_coordinates()
+
+    def at(r):
+        owned = dofs[dofs < V.dofmap.index_map.size_local]
+        near = owned[np.abs(np.linalg.norm(x[owned, :2], axis=1) - r) < 1e-8]
+        values = [float(u.x.array[3 * d + 2]) for d in near]
+        values = [v for vs in problem.mesh.comm.allgather(values) for v in vs]
+        if not values:
+            raise RuntimeError(f"no dof at r={r} on the loaded lip")
+        return values[0]
+
+    del MPI
+    return at
+
+
+@register("scordelis-lo")
+def scordelis_lo(level: str):
+    """L1: Scordelis–Lo roof under self-weight, a quarter with two symmetry planes."""
+    R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
+    n, tol = (16, 1e-2) if level == "full" else (6, 5e-2)
+    stats = RunStats()
+    # φ from the crown (x = 0) to the free edge at 40°, y from the mid-section to a diaphragm
+    surface = cylinder_sector(R, length / 2, (0.0, np.deg2rad(40.0)), n, n, order=2)
+    boundary = [
+        Symmetry(flat.LEFT, 0),  # crown line φ = 0: symmetry plane x = 0
+        Symmetry(flat.BOTTOM, 1),  # mid-section y = 0: symmetry plane y = 0
+        SimplySupported(flat.TOP, components=(0, 2)),  # rigid diaphragm: u_x = u_z = 0
+    ]
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(E, 0.0, t)],
+        boundary=boundary,
+        loads=[SurfaceForce((0.0, 0.0, -90.0))],
+        quadrature_degree=QUADRATURE,
+    )
+    _solve(problem, [1.0], solvers.StepControl(initial=1.0), stats)
+    stats.stop()
+    phi = np.deg2rad(40.0)
+    edge_mid = (R * np.sin(phi), 0.0, R * np.cos(phi))
+    return [
+        record(
+            "scordelis-lo",
+            "-u_z at mid free edge",
+            -problem.evaluate(edge_mid)[2],
+            0.3024,
+            tol,
+            stats,
+        )
+    ]

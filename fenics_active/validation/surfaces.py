@@ -1,0 +1,1 @@
+"""Geometry cases: curvature of meshed surfaces against the exact values."""

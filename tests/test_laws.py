@@ -1,0 +1,121 @@
+"""Constitutive laws: the Hookean shell reduces to the paper's linear law, the active law is
+the paper's formula, and bad coefficients are refused before any form is built."""
+
+import dolfinx
+import numpy as np
+import pytest
+import ufl
+
+from fenics_active import fields
+from fenics_active.kinematics import ShellState
+from fenics_active.laws import ActiveSurface, HookeanShell
+from fenics_active.laws.base import CoefficientError
+from geometries import sphere
+
+MODULI = {
+    "E1": 2.0,
+    "E2": 0.7,
+    "F1": 0.3,
+    "F2": 0.1,
+    "G1": 0.05,
+    "G2": 0.02,
+    "K1": 0.04,
+    "K2": 0.03,
+}
+
+
+def _state(comm, amplitude):
+    mesh = sphere(radius=1.0, h=0.5, order=2, comm=comm).mesh
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", 2, (3,)))
+    u = dolfinx.fem.Function(V)
+    u.interpolate(
+        lambda x: amplitude * np.stack([x[1] * x[2], np.sin(x[0]), x[0] * x[1] + x[2] ** 2])
+    )
+    return ShellState(mesh, u)
+
+
+def _paper_linear_law(state):
+    """The paper's law (label ElasticConstitutiveEquationtij/mij) with indices moved by g."""
+    g_inv, g = state.cur.g_inv, state.cur.g
+    u = state.strain
+    c = state.lowered_bending_strain()
+    up, cp = g_inv * u * g_inv, g_inv * c * g_inv
+    tr_u, tr_c = ufl.inner(g_inv, u), ufl.inner(g_inv, c)
+    m = MODULI
+    t = m["E1"] * up + m["E2"] * tr_u * g_inv + m["G1"] * cp + m["G2"] * tr_c * g_inv
+    M = m["K1"] * up + m["K2"] * tr_u * g_inv + m["F1"] * cp + m["F2"] * tr_c * g_inv
+    return t, M * g
+
+
+def test_hookean_reduces_to_the_linear_law(comm):
+    """The large-deformation law differs from the paper's by O(|u|²) while both are O(|u|):
+    halving u halves the relative difference."""
+    diffs = []
+    for amplitude in (1e-3, 5e-4):
+        state = _state(comm, amplitude)
+        s = HookeanShell(**MODULI).stresses(state)
+        t_lin, m_lin = _paper_linear_law(state)
+        size = fields.norm(s.tension, state.mesh) + fields.norm(s.moment, state.mesh)
+        diff = fields.norm(s.tension - t_lin, state.mesh) + fields.norm(
+            s.moment - m_lin, state.mesh
+        )
+        diffs.append(diff / size)
+    assert diffs[0] < 1e-2
+    assert 1.8 < diffs[0] / diffs[1] < 2.2
+
+
+def test_koiter_moduli():
+    E, nu, h = 1.0e4, 0.3, 0.1
+    law = HookeanShell.koiter(E, nu, h)
+    F = law.moduli["F1"] + law.moduli["F2"]
+    assert pytest.approx(E * h**3 / (12 * (1 - nu**2)), rel=1e-14) == F
+    assert law.moduli["E1"] + law.moduli["E2"] == pytest.approx(E * h / (1 - nu**2), rel=1e-14)
+
+
+def test_active_law_is_the_paper_formula(comm):
+    state = _state(comm, 0.05)
+    dmu = 1.7
+    c = {
+        "zeta": 0.3,
+        "zeta_prime": 0.2,
+        "zeta_tilde": 0.4,
+        "zeta_c": 0.5,
+        "zeta_c_prime": 0.6,
+        "zeta_c_tilde": 0.7,
+    }
+    s = ActiveSurface(dmu, **c).stresses(state)
+    g_inv, g = state.cur.g_inv, state.cur.g
+    C_up = g_inv * state.cur.C * g_inv
+    trC = ufl.inner(g_inv, state.cur.C)
+    Ct = C_up - trC / 2 * g_inv
+    t = ((c["zeta"] + c["zeta_prime"] * trC) * g_inv + 2 * c["zeta_tilde"] * Ct) * dmu
+    m = ((c["zeta_c"] + c["zeta_c_prime"] * trC) * g_inv + 2 * c["zeta_c_tilde"] * Ct) * dmu * g
+    assert fields.norm(s.tension - t, state.mesh) < 1e-12 * fields.norm(t, state.mesh)
+    assert fields.norm(s.moment - m, state.mesh) < 1e-12 * fields.norm(m, state.mesh)
+
+
+def test_only_given_terms_enter(comm):
+    state = _state(comm, 0.01)
+    s = ActiveSurface(1.0, zeta_c=1.0).stresses(state)
+    assert s.tension is None and s.normal_torque is None and s.moment is not None
+    s = HookeanShell(E1=1.0).stresses(state)
+    assert s.moment is None and s.normal_torque is None
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: HookeanShell.koiter(float("nan"), 0.3, 0.1), "not finite"),
+        (lambda: HookeanShell.koiter(1.0, 0.6, 0.1), "Poisson ratio"),
+        (lambda: HookeanShell.koiter(1.0, 0.3, -0.1), "must be positive"),
+        (lambda: HookeanShell(E1=-1.0), "membrane moduli violate positive energy"),
+        (lambda: HookeanShell(F1=1.0, F2=-0.6), "bending moduli violate positive energy"),
+        (lambda: HookeanShell(H1=-1.0), "H1 must be non-negative"),
+        (lambda: HookeanShell(E3=1.0), "unknown moduli"),
+        (lambda: ActiveSurface(float("inf"), zeta=1.0), "delta_mu"),
+        (lambda: ActiveSurface(1.0, zeta=float("nan")), "zeta"),
+    ],
+)
+def test_bad_coefficients_are_refused(make, message):
+    with pytest.raises((CoefficientError, TypeError), match=message):
+        make()
