@@ -38,3 +38,33 @@ def test_area_is_independent_of_rank_count(comm):
         serial = fields.integral(1.0, sphere(radius=1.0, h=0.3, order=2, comm=MPI.COMM_SELF).mesh)
     serial = comm.bcast(serial, root=0)
     assert abs(area - serial) < 1e-12 * serial
+
+
+def _bent_strip_tip(comm):
+    from fenics_active.boundary import Clamped
+    from fenics_active.laws import HookeanShell
+    from fenics_active.loads import LineMoment
+    from fenics_active.problem import ShellProblem
+    from geometries import flat
+
+    surface = flat.rectangle(12.0, 1.0, 24, 2, comm=comm)
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(1.2e6, 0.0, 0.1)],
+        boundary=[Clamped(flat.LEFT)],
+        loads=[LineMoment(flat.RIGHT, -2 * np.pi * 100 / 12)],
+        quadrature_degree=4,
+        prefix="ranks_",
+    )
+    problem.set_load_factor(0.05)
+    report = problem.solve()
+    assert report.converged
+    return problem.evaluate((12.0, 0.5, 0.0))
+
+
+def test_large_deformation_result_is_independent_of_rank_count(comm):
+    tip = _bent_strip_tip(comm)
+    serial = _bent_strip_tip(MPI.COMM_SELF) if comm.rank == 0 else None
+    serial = comm.bcast(serial, root=0)
+    assert np.linalg.norm(tip) > 1.0  # a large deflection
+    assert np.linalg.norm(tip - serial) <= 1e-9 * np.linalg.norm(serial)

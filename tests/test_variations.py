@@ -5,6 +5,7 @@ import dolfinx
 import numpy as np
 import pytest
 import ufl
+from petsc4py import PETSc
 
 from fenics_active import fields
 from fenics_active.boundary import Clamped
@@ -75,10 +76,11 @@ def _jacobian_check(problem, seed=3):
     Jd = solver.b.duplicate()
     dvec = d.x.petsc_vec
     solver.A.mult(dvec, Jd)
-    eps = 1e-6 * max(1.0, np.abs(u.x.array).max())
+    eps = 1e-6 * max(1.0, u.x.petsc_vec.norm(PETSc.NormType.INFINITY))  # the same on every rank
     r = []
     for s in (1, -1):
-        xs = x.copy()
+        xs = x.duplicate()  # keeps the ghost layout, which Vec.copy() does not
+        x.copy(xs)
         xs.axpy(s * eps, dvec)
         b = solver.b.duplicate()
         solver._residual(solver.snes, xs, b)

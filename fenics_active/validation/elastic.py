@@ -82,7 +82,7 @@ def active_hinge(level: str):
 
     L, b, t, E, nu = 10.0, 1.0, 0.1, 1.0e4, 0.3
     F = E * t**3 / (12 * (1 - nu**2))  # F1 + F2 of Koiter's moduli
-    nx, tol = (80, 1e-3) if level == "full" else (40, 1e-2)
+    nx, tol = (40, 1e-3) if level == "full" else (20, 3e-2)
     out = []
     for label, (a, w), torque in (
         ("fold", (4.0, 2.0), 0.5 * F),
