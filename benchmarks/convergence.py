@@ -66,9 +66,10 @@ def scordelis(n):
         loads=[SurfaceForce((0.0, 0.0, -90.0))],
         quadrature_degree=4,
     )
-    history = problem.continuation(control=solvers.StepControl(initial=1.0)).run([1.0])
+    lam = 1e-6  # the reference is linear: solve at a small load factor and scale back
+    history = problem.continuation(control=solvers.StepControl(initial=lam)).run([lam])
     phi = np.deg2rad(40.0)
-    w = -problem.evaluate((R * np.sin(phi), 0.0, R * np.cos(phi)))[2]
+    w = -problem.evaluate((R * np.sin(phi), 0.0, R * np.cos(phi)))[2] / lam
     return (
         25.0 / n,
         problem.solver.dofs,

@@ -15,6 +15,7 @@ from geometries import flat
 from geometries.curved import cylinder_sector, slit_annulus
 
 QUADRATURE = 4  # exact for the P2 mass terms, standard for P2 shells
+LINEAR_FACTOR = 1e-6  # load factor at which a nonlinear solve gives the linear response
 
 
 def _solve(problem, targets, control, stats, set_parameter=None, on_target=None):
@@ -82,12 +83,19 @@ def active_hinge(level: str):
 
     L, b, t, E, nu = 10.0, 1.0, 0.1, 1.0e4, 0.3
     F = E * t**3 / (12 * (1 - nu**2))  # F1 + F2 of Koiter's moduli
-    nx, tol = (40, 1e-3) if level == "full" else (20, 3e-2)
+    full = level == "full"
+    # (nx, tolerance): the fold converges fast; the roll-up needs the resolution of E1.
+    # At nx = 80 Newton stalls in the fold case at 82 % of the torque (see the issue note).
+    plan = {
+        "fold": (40, 1e-3) if full else (20, 3e-2),
+        "roll-up": (96, 1e-3) if full else (40, 1e-2),
+    }
     out = []
     for label, (a, w), torque in (
         ("fold", (4.0, 2.0), 0.5 * F),
         ("roll-up", (0.0, L), 2 * np.pi * F / L),
     ):
+        nx, tol = plan[label]
         stats = RunStats()
         surface = flat.rectangle(L, b, nx, 1, order=1)
         amplitude = dolfinx.fem.Constant(surface.mesh, 0.0)
@@ -216,7 +224,7 @@ def _lip_displacement(problem):
 def scordelis_lo(level: str):
     """L1: Scordelis–Lo roof under self-weight, a quarter with two symmetry planes."""
     R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
-    n, tol = (16, 1e-2) if level == "full" else (6, 5e-2)
+    n, tol = (24, 1e-2) if level == "full" else (12, 3e-2)
     stats = RunStats()
     # φ from the crown (x = 0) to the free edge at 40°, y from the mid-section to a diaphragm
     surface = cylinder_sector(R, length / 2, (0.0, np.deg2rad(40.0)), n, n, order=2)
@@ -232,17 +240,12 @@ def scordelis_lo(level: str):
         loads=[SurfaceForce((0.0, 0.0, -90.0))],
         quadrature_degree=QUADRATURE,
     )
-    _solve(problem, [1.0], solvers.StepControl(initial=1.0), stats)
+    # The reference is a linear one: at the full self-weight the free edge sags by more than
+    # the thickness and the nonlinear solution is 16 % stiffer (0.253 on fine meshes). The
+    # linear response is the nonlinear solve at a load factor of 1e-6, scaled back.
+    _solve(problem, [LINEAR_FACTOR], solvers.StepControl(initial=LINEAR_FACTOR), stats)
     stats.stop()
     phi = np.deg2rad(40.0)
     edge_mid = (R * np.sin(phi), 0.0, R * np.cos(phi))
-    return [
-        record(
-            "scordelis-lo",
-            "-u_z at mid free edge",
-            -problem.evaluate(edge_mid)[2],
-            0.3024,
-            tol,
-            stats,
-        )
-    ]
+    w = -problem.evaluate(edge_mid)[2] / LINEAR_FACTOR
+    return [record("scordelis-lo", "-u_z at mid free edge (linear)", w, 0.3024, tol, stats)]
