@@ -15,7 +15,7 @@ from geometries import flat
 from geometries.curved import cylinder_sector, slit_annulus
 
 QUADRATURE = 4  # exact for the P2 mass terms, standard for P2 shells
-LINEAR_FACTOR = 1e-6  # load factor at which a nonlinear solve gives the linear response
+LINEAR = {"snes_type": "ksponly"}  # one Newton step from the reference: the linear response
 
 
 def _solve(problem, targets, control, stats, set_parameter=None, on_target=None):
@@ -26,12 +26,13 @@ def _solve(problem, targets, control, stats, set_parameter=None, on_target=None)
     return history
 
 
-@register("rollup-moment")
-def rollup_moment(level: str):
-    """E1: cantilever rolled into a circle by an end moment (Sze, Liu & Lo 2004)."""
-    L, b, t, E = 12.0, 1.0, 0.1, 1.2e6
+ROLLUP = {"L": 12.0, "b": 1.0, "t": 0.1, "E": 1.2e6}
+
+
+def rollup_tips(nx: int):
+    """E1 on an nx × 2 strip: {m: tip displacement} at m = 1/4 ... 1, and the run's stats."""
+    L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
     M_max = 2 * np.pi * (E * t**3 / 12) / L
-    nx, tol = (96, 1e-3) if level == "full" else (48, 5e-3)
     stats = RunStats()
     surface = flat.rectangle(L, b, nx, 2, order=1)
     # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
@@ -50,22 +51,27 @@ def rollup_moment(level: str):
         stats,
         on_target=lambda m, _: tips.__setitem__(m, problem.evaluate((L, b / 2, 0.0))),
     )
-    stats.stop()
+    return tips, stats.stop()
+
+
+def rollup_exact(m: float) -> np.ndarray:
+    """Tip displacement of the rolled-up strip (benchmarks.md, E1)."""
+    L, a = ROLLUP["L"], 2 * np.pi * m
+    return np.array([L * (np.sin(a) / a - 1), 0.0, L * (1 - np.cos(a)) / a])
+
+
+@register("rollup-moment")
+def rollup_moment(level: str):
+    """E1: cantilever rolled into a circle by an end moment (Sze, Liu & Lo 2004)."""
+    nx, tol = (96, 1e-3) if level == "full" else (48, 5e-3)
+    tips, stats = rollup_tips(nx)
     out = []
     for m, u in tips.items():
-        a = 2 * np.pi * m
-        exact = (L * (np.sin(a) / a - 1), L * (1 - np.cos(a)) / a)
+        exact = rollup_exact(m)
         for k, name in ((0, "u_x"), (2, "u_z")):
+            quantity = f"tip {name} at m={m:g} (err/L)"
             out.append(
-                record(
-                    "rollup-moment",
-                    f"tip {name} at m={m:g} (err/L)",
-                    u[k],
-                    exact[k // 2],
-                    tol,
-                    stats,
-                    scale=L,
-                )
+                record("rollup-moment", quantity, u[k], exact[k], tol, stats, scale=ROLLUP["L"])
             )
     return out
 
@@ -220,11 +226,9 @@ def _lip_displacement(problem):
     return at
 
 
-@register("scordelis-lo")
-def scordelis_lo(level: str):
-    """L1: Scordelis–Lo roof under self-weight, a quarter with two symmetry planes."""
+def scordelis_displacement(n: int):
+    """L1 on an n × n quarter: the linear vertical displacement at the mid free edge."""
     R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
-    n, tol = (24, 1e-2) if level == "full" else (12, 3e-2)
     stats = RunStats()
     # φ from the crown (x = 0) to the free edge at 40°, y from the mid-section to a diaphragm
     surface = cylinder_sector(R, length / 2, (0.0, np.deg2rad(40.0)), n, n, order=2)
@@ -239,13 +243,21 @@ def scordelis_lo(level: str):
         boundary=boundary,
         loads=[SurfaceForce((0.0, 0.0, -90.0))],
         quadrature_degree=QUADRATURE,
+        prefix="linear_",
+        options=LINEAR,
     )
     # The reference is a linear one: at the full self-weight the free edge sags by more than
     # the thickness and the nonlinear solution is 16 % stiffer (0.253 on fine meshes). The
-    # linear response is the nonlinear solve at a load factor of 1e-6, scaled back.
-    _solve(problem, [LINEAR_FACTOR], solvers.StepControl(initial=LINEAR_FACTOR), stats)
-    stats.stop()
+    # linear response is one Newton step from the reference state (SNES "ksponly").
+    _solve(problem, [1.0], solvers.StepControl(initial=1.0), stats)
     phi = np.deg2rad(40.0)
-    edge_mid = (R * np.sin(phi), 0.0, R * np.cos(phi))
-    w = -problem.evaluate(edge_mid)[2] / LINEAR_FACTOR
+    w = -problem.evaluate((R * np.sin(phi), 0.0, R * np.cos(phi)))[2]
+    return w, stats.stop()
+
+
+@register("scordelis-lo")
+def scordelis_lo(level: str):
+    """L1: Scordelis–Lo roof under self-weight, a quarter with two symmetry planes."""
+    n, tol = (24, 1e-2) if level == "full" else (12, 3e-2)
+    w, stats = scordelis_displacement(n)
     return [record("scordelis-lo", "-u_z at mid free edge (linear)", w, 0.3024, tol, stats)]
