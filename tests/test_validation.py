@@ -7,7 +7,7 @@ import pytest
 
 from fenics_active import validation
 
-PASSING = ["rollup-moment", "active-hinge", "end-shear", "scordelis-lo"]
+PASSING = ["rollup-moment", "active-hinge", "end-shear", "scordelis-lo", "slit-annular"]
 
 
 @pytest.mark.parametrize("case", PASSING)

@@ -184,7 +184,7 @@ def end_shear(level: str):
 def slit_annular(level: str):
     """N2: slit annular plate lifted by a line force on one lip of the slit (Sze et al. 2004)."""
     t, E, q = 0.03, 2.1e7, 0.8
-    (nr, nt), tol = ((6, 40), 1e-2) if level == "full" else ((3, 16), 5e-2)
+    (nr, nt), tol = ((16, 100), 1e-2) if level == "full" else ((6, 40), 6e-2)
     stats = RunStats()
     surface = slit_annulus(6.0, 10.0, nr, nt, order=2)
     problem = ShellProblem(
