@@ -69,19 +69,22 @@ def set_bc(b, bcs, x0, alpha):
     dolfinx.fem.petsc.set_bc(b, bcs, x0, alpha)
 
 
-def solve_linear(a, L, prefix: str, bcs=(), options=None) -> dolfinx.fem.Function:
+def solve_linear(a, L, what: str, bcs=(), options=None) -> dolfinx.fem.Function:
     """Solve a linear variational problem a(u, v) = L(v) (conjugate gradients by default)."""
-    opts = (
-        {"ksp_type": "cg", "pc_type": "jacobi", "ksp_rtol": 1e-12} if options is None else options
+    default = {"ksp_type": "cg", "pc_type": "jacobi", "ksp_rtol": 1e-12}
+    problem = dolfinx.fem.petsc.LinearProblem(
+        a, L, bcs=list(bcs), petsc_options=default if options is None else options
     )
-    problem = dolfinx.fem.petsc.LinearProblem(a, L, bcs=list(bcs), petsc_options=opts)
-    problem.solver.setOptionsPrefix(prefix)
     u = problem.solve()
-    if problem.solver.getConvergedReason() <= 0:
-        raise RuntimeError(
-            f"linear solve '{prefix}' failed: KSP reason {problem.solver.getConvergedReason()}"
-        )
+    reason = problem.solver.getConvergedReason()
+    if reason <= 0:
+        raise RuntimeError(f"linear solve for {what} failed: KSP reason {reason}")
     return u
+
+
+def cell_sizes(mesh, cells):
+    """Diameters of the given cells (longest distance between their vertices)."""
+    return dolfinx.cpp.mesh.h(mesh._cpp_object, mesh.topology.dim, cells)
 
 
 def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):

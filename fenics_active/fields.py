@@ -25,7 +25,9 @@ def project(expr, space, name: str, measure=None) -> dolfinx.fem.Function:
     """L2 projection of a (possibly discontinuous) UFL expression onto ``space``."""
     u, v = ufl.TrialFunction(space), ufl.TestFunction(space)
     dx = measure or ufl.dx(domain=space.mesh)
-    f = compat.solve_linear(ufl.inner(u, v) * dx, ufl.inner(expr, v) * dx, prefix="project_")
+    f = compat.solve_linear(
+        ufl.inner(u, v) * dx, ufl.inner(expr, v) * dx, what=f"the projection of {name}"
+    )
     f.name = name
     return f
 

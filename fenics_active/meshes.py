@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 from dataclasses import dataclass
 
-import basix
 import dolfinx
 import numpy as np
 import ufl
@@ -168,10 +167,6 @@ def vector_space(mesh, degree: int):
     return dolfinx.fem.functionspace(mesh, ("Lagrange", degree, (3,)))
 
 
-def lagrange_element(mesh, degree: int, shape=()):
-    return basix.ufl.element("Lagrange", mesh.basix_cell(), degree, shape=shape)
-
-
 def position(mesh) -> dolfinx.fem.Function:
     """The mesh position X as a Function of the coordinate element's Lagrange space.
 
@@ -194,6 +189,6 @@ def cell_diameter(mesh) -> dolfinx.fem.Function:
     Q = dolfinx.fem.functionspace(mesh, ("Discontinuous Lagrange", 0))
     h = dolfinx.fem.Function(Q, name="h")
     cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
-    h.x.array[: len(cells)] = dolfinx.cpp.mesh.h(mesh._cpp_object, mesh.topology.dim, cells)
+    h.x.array[: len(cells)] = compat.cell_sizes(mesh, cells)
     h.x.scatter_forward()
     return h

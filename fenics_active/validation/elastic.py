@@ -26,6 +26,17 @@ def _solve(problem, targets, control, stats, set_parameter=None, on_target=None)
     return history
 
 
+def _cantilever(L, b, t, E, nx, load):
+    """A strip L × b (nx × 2 cells) of a Koiter shell (ν = 0), clamped at x = 0."""
+    return ShellProblem(
+        flat.rectangle(L, b, nx, 2, order=1),
+        [HookeanShell.koiter(E, 0.0, t)],
+        boundary=[Clamped(flat.LEFT)],
+        loads=[load],
+        quadrature_degree=QUADRATURE,
+    )
+
+
 ROLLUP = {"L": 12.0, "b": 1.0, "t": 0.1, "E": 1.2e6}
 
 
@@ -34,15 +45,8 @@ def rollup_tips(nx: int):
     L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
     M_max = 2 * np.pi * (E * t**3 / 12) / L
     stats = RunStats()
-    surface = flat.rectangle(L, b, nx, 2, order=1)
     # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
-    problem = ShellProblem(
-        surface,
-        [HookeanShell.koiter(E, 0.0, t)],
-        boundary=[Clamped(flat.LEFT)],
-        loads=[LineMoment(flat.RIGHT, -M_max)],
-        quadrature_degree=QUADRATURE,
-    )
+    problem = _cantilever(L, b, t, E, nx, LineMoment(flat.RIGHT, -M_max))
     tips = {}
     _solve(
         problem,
@@ -163,14 +167,7 @@ def end_shear(level: str):
     L, b, t, E, P = 10.0, 1.0, 0.1, 1.2e6, 4.0
     nx, tol = (64, 1e-2) if level == "full" else (16, 3e-2)
     stats = RunStats()
-    surface = flat.rectangle(L, b, nx, 2, order=1)
-    problem = ShellProblem(
-        surface,
-        [HookeanShell.koiter(E, 0.0, t)],
-        boundary=[Clamped(flat.LEFT)],
-        loads=[LineForce(flat.RIGHT, (0.0, 0.0, P / b))],
-        quadrature_degree=QUADRATURE,
-    )
+    problem = _cantilever(L, b, t, E, nx, LineForce(flat.RIGHT, (0.0, 0.0, P / b)))
     _solve(problem, [1.0], solvers.StepControl(initial=0.1, maximum=0.25, easy_iterations=8), stats)
     stats.stop()
     tip = problem.evaluate((L, b / 2, 0.0))
@@ -206,7 +203,6 @@ def slit_annular(level: str):
 def _lip_displacement(problem):
     """u_z at radius r on the loaded lip (θ = 2π), which coincides in space with the clamped one."""
     import dolfinx
-    from mpi4py import MPI
 
     V, u = problem.V, problem.u
     lip = problem.surface.facets(flat.TOP)
@@ -222,7 +218,6 @@ def _lip_displacement(problem):
             raise RuntimeError(f"no dof at r={r} on the loaded lip")
         return values[0]
 
-    del MPI
     return at
 
 
