@@ -45,6 +45,9 @@ class ShellProblem:
         options=None,
         quadrature_degree=None,
     ):
+        # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
+        # 2 × the displacement degree is the standard choice for quadratic shells
+        quadrature_degree = quadrature_degree or 2 * degree
         mesh = surface.mesh
         self.surface, self.mesh, self.laws = surface, mesh, list(laws)
         self.boundary, self.loads = list(boundary), list(loads)
@@ -56,7 +59,7 @@ class ShellProblem:
         self.penalty = penalty or InteriorPenalty()
         if self.penalty.cell_diameter is None:
             self.penalty.cell_diameter = meshes.cell_diameter(mesh)
-        md = {"quadrature_degree": quadrature_degree} if quadrature_degree else {}
+        md = {"quadrature_degree": quadrature_degree}
         N = meshes.reference_normal(mesh)
         self.measures = Measures(
             ufl.dx(domain=mesh, metadata=md),
