@@ -1,0 +1,79 @@
+"""Curvature of meshed sphere, cylinder and torus converges to the exact values, for first-
+and second-order geometry.
+
+Second order: C_k^k inside the cells, L2 error against the exact mean curvature (expected
+order 1 = degree - 1; the sphere superconverges). Both orders: the total curvature
+Σ_T ∫ C_k^k + Σ_E θ_E |E| against ∫ C_k^k dS (expected order 2 on closed surfaces; on the
+open cylinder sector the edges along its boundary carry no angle, which costs order 1).
+"""
+
+import numpy as np
+import pytest
+import ufl
+
+from fenics_active import fields, meshes
+from fenics_active.geometry import SurfaceGeometry, edge_angle
+from geometries import sphere, torus
+from geometries.curved import cylinder_sector
+
+R_TORUS, r_TORUS, R_CYL = 2.0, 0.5, 1.5
+
+
+def _sphere(h, order, comm):
+    return sphere(radius=1.5, h=h, order=order, comm=comm), lambda X: 2 / 1.5, 8 * np.pi * 1.5
+
+
+def _torus(h, order, comm):
+    def exact(X):
+        cos_v = (ufl.sqrt(X[0] ** 2 + X[1] ** 2) - R_TORUS) / r_TORUS
+        return 1 / r_TORUS + cos_v / (R_TORUS + r_TORUS * cos_v)
+
+    s = torus(R_TORUS, r_TORUS, h, order, comm=comm)
+    return s, exact, 4 * np.pi**2 * R_TORUS
+
+
+def _cylinder(h, order, comm):
+    n = round(np.pi / 2 * R_CYL / h)
+    s = cylinder_sector(
+        R_CYL, 1.0, (0.0, np.pi / 2), n, max(1, round(1 / h)), order=order, comm=comm
+    )
+    return s, lambda X: 1 / R_CYL, np.pi / 2 * 1.0
+
+
+CASES = {
+    "sphere": (_sphere, (0.6, 0.3, 0.15)),
+    "torus": (_torus, (0.4, 0.2, 0.1)),
+    "cylinder": (_cylinder, (0.4, 0.2, 0.1)),
+}
+
+
+def _errors(make, sizes, order, comm):
+    total, pointwise = [], []
+    for h in sizes:
+        surface, exact, exact_total = make(h, order, comm)
+        mesh = surface.mesh
+        geom = SurfaceGeometry(mesh, meshes.position(mesh))
+        trC = ufl.tr(geom.C_mixed)
+        edges = edge_angle(geom, meshes.reference_normal(mesh))
+        t = fields.integral(trC, mesh) + fields.integral(edges, mesh, ufl.dS(domain=mesh))
+        total.append(abs(t - exact_total) / exact_total)
+        H = exact(meshes.position(mesh))
+        pointwise.append(fields.norm(trC - H, mesh) / fields.norm(H + 0 * trC, mesh))
+    return np.array(total), np.array(pointwise)
+
+
+def _rate(sizes, errors):
+    return np.polyfit(np.log(sizes), np.log(errors), 1)[0]
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("order", [1, 2])
+def test_curvature_converges(comm, name, order):
+    make, sizes = CASES[name]
+    total, pointwise = _errors(make, sizes, order, comm)
+    closed = name != "cylinder"
+    assert _rate(sizes, total) > (1.5 if closed else 0.9)
+    assert total[-1] < (2e-3 if closed else 0.1)
+    if order == 2:
+        assert _rate(sizes, pointwise) > 0.9
+        assert pointwise[-1] < 0.03
