@@ -16,28 +16,72 @@ from mpi4py import MPI
 
 
 class XDMFSeries:
-    """An XDMF file holding the mesh once and a set of fields at each written time."""
+    """An XDMF file holding the mesh once and a set of fields at each written time.
+
+    Each `write` appends in a file opened and closed for that step, so the HDF5 data is
+    complete on disk after every step and ParaView can open the series while a run goes on
+    (DOLFINx 0.9 flushes HDF5 only on close).
+    """
 
     def __init__(self, mesh, filename: str | pathlib.Path):
         self.filename = pathlib.Path(filename)
-        if mesh.comm.rank == 0:
+        self.comm = mesh.comm
+        if self.comm.rank == 0:
             self.filename.parent.mkdir(parents=True, exist_ok=True)
-        mesh.comm.barrier()
-        self._file = dolfinx.io.XDMFFile(mesh.comm, str(self.filename), "w")
-        self._file.write_mesh(mesh)
+        self.comm.barrier()
+        with dolfinx.io.XDMFFile(self.comm, str(self.filename), "w") as f:
+            f.write_mesh(mesh)
 
     def write(self, fields, t: float) -> None:
-        for f in fields:
-            self._file.write_function(f, t)
+        with dolfinx.io.XDMFFile(self.comm, str(self.filename), "a") as f:
+            for field in fields:
+                f.write_function(field, t)
 
     def close(self) -> None:
-        self._file.close()
+        """Nothing is held open between steps; kept for use as a context manager."""
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+
+class ShellOutput:
+    """XDMF time series of a `problem.ShellProblem`: displacement, mean curvature and the
+    Cartesian tensors of t̄ (e_i t̄^{ij} e_j) and m̄ (e_i m̄^i_j e^j), plus Δμ when given.
+
+    Fields live in the Lagrange space of the mesh's geometric degree (what XDMF stores):
+    the displacement is interpolated, the cell-wise quantities are L2-projected.
+    """
+
+    def __init__(self, problem, filename, delta_mu=None):
+        from fenics_active import fields as fl
+
+        mesh, cur = problem.mesh, problem.state.cur
+        self.problem, self.delta_mu = problem, delta_mu
+        self.vector = fl.output_space(mesh, (3,))
+        self.scalar = fl.output_space(mesh)
+        self.tensor = fl.output_space(mesh, (3, 3))
+        st = problem.stresses
+        self.expressions = {"mean_curvature": (cur.mean_curvature, self.scalar)}
+        if st.tension is not None:
+            self.expressions["tension"] = (cur.e * st.tension * cur.e.T, self.tensor)
+        if st.moment is not None:
+            self.expressions["moment"] = (cur.e * st.moment * cur.dual_basis().T, self.tensor)
+        if delta_mu is not None:
+            self.expressions["delta_mu"] = (delta_mu, self.scalar)
+        self.u_out = dolfinx.fem.Function(self.vector, name="displacement")
+        self.series = XDMFSeries(mesh, filename)
+
+    def write(self, t: float) -> None:
+        from fenics_active import fields as fl
+
+        self.u_out.interpolate(self.problem.u)
+        out = [self.u_out]
+        for name, (expr, space) in self.expressions.items():
+            out.append(fl.project(expr, space, name))
+        self.series.write(out, t)
 
 
 def write_csv(filename, rows: list[dict], comm: MPI.Comm = MPI.COMM_WORLD) -> None:

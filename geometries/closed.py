@@ -26,8 +26,13 @@ def sphere(radius: float = 1.0, h: float = 0.2, order: int = 1, comm: MPI.Comm =
         return _gmsh.finish(comm, order)
 
 
-def torus(major: float = 2.0, minor: float = 0.5, h: float = 0.2, order: int = 1,
-          comm: MPI.Comm = MPI.COMM_WORLD):
+def torus(
+    major: float = 2.0,
+    minor: float = 0.5,
+    h: float = 0.2,
+    order: int = 1,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+):
     """Torus about the z axis, tube radius ``minor`` at distance ``major``, tagged `SURFACE`."""
     if not (major > minor > 0 and h > 0):
         raise ValueError(f"need major > minor > 0 and h > 0, got {major}, {minor}, {h}")

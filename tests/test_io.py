@@ -1,0 +1,45 @@
+"""XDMF output is complete on disk after every step (ParaView can read it during a run)."""
+
+import h5py
+import numpy as np
+
+from fenics_active import io, solvers
+from fenics_active.boundary import Clamped
+from fenics_active.laws import ActiveSurface, HookeanShell
+from fenics_active.problem import ShellProblem
+from geometries import flat
+
+
+def test_shell_output_is_readable_after_each_step(comm, tmp_path_factory):
+    folder = comm.bcast(str(tmp_path_factory.mktemp("xdmf")) if comm.rank == 0 else None)
+    surface = flat.rectangle(4.0, 1.0, 8, 2, comm=comm)
+    active = ActiveSurface(0.0, zeta_c=1.0)
+    laws = [HookeanShell.koiter(1e3, 0.3, 0.1), active]
+    problem = ShellProblem(surface, laws, boundary=[Clamped(flat.LEFT)])
+    out = io.ShellOutput(problem, f"{folder}/strip.xdmf")
+    dmu = 0.5 * 1e3 * 0.1**3 / (12 * (1 - 0.09))  # half a radian of fold per unit length
+    cont = problem.continuation(
+        set_parameter=lambda s: active.set(s * dmu),
+        control=solvers.StepControl(initial=0.5, maximum=0.5),
+    )
+    steps = []
+
+    def write(s, _):
+        out.write(s)
+        steps.append(s)
+        comm.barrier()
+        if comm.rank == 0:  # readable while the "run" goes on
+            with h5py.File(f"{folder}/strip.h5", "r") as h5:
+                assert len(h5["Function/displacement"]) == len(steps)
+                assert set(h5["Function"]) >= {
+                    "displacement",
+                    "mean_curvature",
+                    "tension",
+                    "moment",
+                }
+                last = h5["Function/displacement"][sorted(h5["Function/displacement"])[-1]][()]
+                assert np.abs(last).max() > 0.1  # the strip has curled
+        comm.barrier()
+
+    cont.run([0.5, 1.0], on_target=write)
+    assert steps == [0.5, 1.0]
