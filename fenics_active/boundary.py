@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import dolfinx
 import numpy as np
 import ufl
+from mpi4py import MPI
 
 
 def _dofs(V, surface, tag, component=None):
@@ -79,3 +80,40 @@ class Symmetry:
         p = ufl.as_vector(np.eye(3)[self.axis].tolist())
         in_plane = n - ufl.dot(n, p) * p
         return in_plane / ufl.sqrt(ufl.dot(in_plane, in_plane))
+
+
+@dataclass
+class Pinned:
+    """The listed displacement ``components`` vanish at the mesh node nearest to ``point``.
+
+    Closed or free surfaces need six such components chosen to remove the rigid motions, for
+    example on a sphere of radius R: (0, 0, R) all three, (0, 0, -R) x and y, (R, 0, 0) y.
+    """
+
+    point: tuple
+    components: tuple = (0, 1, 2)
+    tag = None
+
+    def dirichlet(self, V, surface):
+        node = nearest_node(V, self.point)
+        bcs = []
+        for c in self.components:
+            Vc, _ = V.sub(c).collapse()
+            dofs = dolfinx.fem.locate_dofs_geometrical(
+                (V.sub(c), Vc), lambda y: np.linalg.norm(y.T - node, axis=1) < 1e-12
+            )
+            bcs.append(dolfinx.fem.dirichletbc(dolfinx.default_scalar_type(0.0), dofs[0], V.sub(c)))
+        return bcs
+
+    def target_normal(self, state, geom):
+        return None
+
+
+def nearest_node(V, point) -> np.ndarray:
+    """The dof coordinate of ``V`` nearest to ``point`` (the same on every rank)."""
+    p = np.asarray(point, dtype=float)
+    x = V.tabulate_dof_coordinates()
+    d = np.linalg.norm(x - p, axis=1) if len(x) else np.array([np.inf])
+    i = int(np.argmin(d))
+    best = V.mesh.comm.allreduce((float(d[i]), V.mesh.comm.rank), op=MPI.MINLOC)
+    return V.mesh.comm.bcast(x[i] if len(x) else None, root=best[1])

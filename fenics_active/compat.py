@@ -57,6 +57,11 @@ def assemble_vector(b, form):
     dolfinx.fem.petsc.assemble_vector(b, form)
 
 
+def assemble_scalar(form) -> float:
+    """The rank-local part of a scalar form (sum it over ranks)."""
+    return dolfinx.fem.assemble_scalar(form)
+
+
 def assemble_matrix(A, form, bcs):
     dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs)
 

@@ -23,7 +23,7 @@ class FollowerPressure:
     pressure: float
 
     def work(self, state, v, measures):
-        return self.pressure * ufl.dot(state.cur.n, v) * state.area_ratio * measures.dx
+        return self.pressure * ufl.dot(state.cur.n, v) * state.cur.area_ratio * measures.dx
 
 
 @dataclass

@@ -44,6 +44,8 @@ class ShellProblem:
         prefix="shell_",
         options=None,
         quadrature_degree=None,
+        constraints=(),
+        reference=None,
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
@@ -54,7 +56,7 @@ class ShellProblem:
         self.V = meshes.vector_space(mesh, degree)
         self.u = dolfinx.fem.Function(self.V, name="displacement")
         self.v = ufl.TestFunction(self.V)
-        self.state = ShellState(mesh, self.u)
+        self.state = ShellState(mesh, self.u, X=reference)
         self.load_factor = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
         self.penalty = penalty or InteriorPenalty()
         if self.penalty.cell_diameter is None:
@@ -68,17 +70,19 @@ class ShellProblem:
         )
         self.stresses = combine(self.laws, self.state)
         self.residual = self._residual(N, md)
+        self.constraints = [c.bind(self.state, self.measures.dx) for c in constraints]
+        for c in self.constraints:
+            self.residual += c.work(self.state, self.v)
         bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
         self.bcs = bcs
         self._point = [p.nodal(self.V) for p in self.loads if hasattr(p, "nodal")]
-        self.solver = solvers.NewtonSolver(
-            self.residual,
-            self.u,
-            bcs,
-            prefix=prefix,
-            options=options,
-            nodal_loads=self._nodal_vector if self._point else None,
-        )
+        nodal = self._nodal_vector if self._point else None
+        if self.constraints:
+            self.solver = solvers.ConstrainedNewtonSolver(
+                self.residual, self.u, self.constraints, bcs, prefix, options, nodal
+            )
+        else:
+            self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, prefix, options, nodal)
 
     def bending_scale(self) -> float:
         return sum(law.bending_scale() for law in self.laws)
@@ -86,7 +90,7 @@ class ShellProblem:
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
         density = internal_work_density(s, st, v)
-        R = density * s.area_ratio * ms.dx if density is not None else 0
+        R = density * s.cur.area_ratio * ms.dx if density is not None else 0
         D = self.bending_scale()
         R += self.penalty.interior(s, st.moment, v, D, N, ufl.dS(domain=self.mesh, metadata=md))
         for b in self.boundary:

@@ -108,6 +108,13 @@ class NewtonSolver:
         compat.assemble_matrix(A, self.J, self.bcs)
         A.assemble()
 
+    def save(self) -> np.ndarray:
+        """A copy of the unknowns (for continuation's undo and predictor)."""
+        return self.u.x.array.copy()
+
+    def restore(self, saved) -> None:
+        self.u.x.array[:] = saved
+
     def residual_norm(self) -> float:
         """|R| at the current u (with the Dirichlet rows)."""
         self.x.array[:] = compat.petsc_vec(self.u).array_r
@@ -129,6 +136,209 @@ class NewtonSolver:
             ranks=self.ranks,
             reason=reason,
         )
+
+
+class ConstrainedNewtonSolver(NewtonSolver):
+    """Newton's method on the bordered system of k scalar constraints c_a(u) = 0:
+
+        R(u; v) − Σ_a p_a δc_a(u; v) = 0,   c_a(u) = 0,
+
+    with multipliers p_a (for an enclosed volume, the pressure). SNES iterates on (u, p) in
+    one PETSc vector (the p_a are owned by rank 0); the Jacobian [[A, −G], [Gᵀ, 0]] with
+    A = ∂R/∂u (including the p_a terms) and G the constraint gradients is a shell matrix, and
+    its inverse is applied exactly by block elimination with one LU factorisation of A:
+    A Z = G, (Gᵀ Z) δp = r_p − Gᵀ A⁻¹ r_u, δu = A⁻¹ r_u + Z δp.
+    A must be invertible: rigid motions have to be removed by the edge or point conditions.
+
+    ``constraints`` are objects with ``value`` (a UFL scalar form of u whose assembled value
+    minus ``target`` is c) and ``multiplier`` (the Constant p that ``residual`` uses).
+    The inner LU takes its options under the prefix ``PREFIX inner_``.
+    """
+
+    def __init__(
+        self, residual, u, constraints, bcs=(), prefix="shell_", options=None, nodal_loads=None
+    ):
+        self.constraints = list(constraints)
+        self._inner_options(prefix, options)
+        super().__init__(residual, u, bcs, prefix=prefix, options={}, nodal_loads=nodal_loads)
+        k = len(self.constraints)
+        self.c_forms = [compat.form(c.value) for c in self.constraints]
+        self.g_forms = [
+            compat.form(ufl.derivative(c.value, u, ufl.TestFunction(u.function_space)))
+            for c in self.constraints
+        ]
+        self.G = [compat.create_vector(f) for f in self.g_forms]
+        self.Z = [g.duplicate() for g in self.G]
+        imap = u.function_space.dofmap.index_map
+        self.n_owned = imap.size_local * u.function_space.dofmap.index_map_bs
+        comm = u.function_space.mesh.comm
+        self.k_local = k if comm.rank == 0 else 0
+        size = (self.n_owned + self.k_local, PETSc.DECIDE)
+        self.X = PETSc.Vec().createMPI(size, comm=comm)
+        self.Fbig = self.X.duplicate()
+        self.dofs += k
+        self.bc_owned = np.concatenate(
+            [bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in self.bcs] or [np.zeros(0, int)]
+        ).astype(np.int32)
+        self.inner = PETSc.KSP().create(comm)
+        self.inner.setOptionsPrefix(prefix + "inner_")
+        self.inner.setOperators(self.A)
+        self.inner.setFromOptions()
+        shell = PETSc.Mat().createPython((self.X.getSizes(), self.X.getSizes()), self, comm=comm)
+        shell.setUp()
+        self.snes = PETSc.SNES().create(comm)
+        self.snes.setOptionsPrefix(prefix)
+        self.snes.setFunction(self._bordered_residual, self.Fbig)
+        self.snes.setJacobian(self._bordered_jacobian, shell, shell)
+        self.snes.setFromOptions()
+        ksp = self.snes.getKSP()
+        ksp.setType("preonly")
+        ksp.getPC().setType("python")
+        ksp.getPC().setPythonContext(_BorderedInverse(self))
+
+    def _inner_options(self, prefix, options):
+        db = PETSc.Options()
+        _insert_command_line(db, prefix)
+        outer = {
+            k: v for k, v in {**DEFAULT_OPTIONS, **(options or {})}.items() if k.startswith("snes")
+        }
+        inner = {
+            k: v
+            for k, v in {**DEFAULT_OPTIONS, **(options or {})}.items()
+            if not k.startswith("snes")
+        }
+        for key, value in outer.items():
+            if not db.hasName(prefix + key):
+                db[prefix + key] = value
+        for key, value in inner.items():
+            if not db.hasName(prefix + "inner_" + key):
+                db[prefix + "inner_" + key] = value
+
+    def _set_options(self, options):  # the options were set by _inner_options
+        pass
+
+    # --- the (u, p) vector -------------------------------------------------------------
+    def multipliers(self) -> np.ndarray:
+        return np.array([float(c.multiplier.value) for c in self.constraints])
+
+    def _split(self, X):
+        """Set u and the multipliers from the big vector X (p broadcast from rank 0)."""
+        comm = self.u.function_space.mesh.comm
+        u_vec = compat.petsc_vec(self.u)
+        u_vec.array[:] = X.array_r[: self.n_owned]
+        self.u.x.scatter_forward()
+        p = comm.bcast(X.array_r[self.n_owned :].copy() if comm.rank == 0 else None, root=0)
+        for c, value in zip(self.constraints, p, strict=True):
+            c.multiplier.value = value
+
+    def _join(self, X):
+        X.array[: self.n_owned] = compat.petsc_vec(self.u).array_r
+        if self.k_local:
+            X.array[self.n_owned :] = self.multipliers()
+
+    def constraint_values(self) -> np.ndarray:
+        comm = self.u.function_space.mesh.comm
+        return np.array(
+            [
+                comm.allreduce(compat.assemble_scalar(f), op=MPI.SUM) - c.target
+                for f, c in zip(self.c_forms, self.constraints, strict=True)
+            ]
+        )
+
+    def _bordered_residual(self, snes, X, F):
+        self._split(X)
+        self.x.array[:] = compat.petsc_vec(self.u).array_r
+        self._residual(snes, self.x, self.b)
+        F.array[: self.n_owned] = self.b.array_r
+        values = self.constraint_values()
+        if self.k_local:
+            F.array[self.n_owned :] = values
+
+    def _bordered_jacobian(self, snes, X, J, P):
+        self._split(X)
+        self._jacobian(snes, self.x, self.A, self.A)
+        for g, form in zip(self.G, self.g_forms, strict=True):
+            with g.localForm() as local:
+                local.set(0.0)
+            compat.assemble_vector(g, form)
+            g.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            g.array[self.bc_owned] = 0.0
+        self.inner.setOperators(self.A)
+        self.inner.setUp()
+        for g, z in zip(self.G, self.Z, strict=True):
+            self.inner.solve(g, z)
+        k = len(self.G)
+        self.S = np.array([[self.G[a].dot(self.Z[b]) for b in range(k)] for a in range(k)])
+
+    # --- the shell matrix: y = [[A, −G], [Gᵀ, 0]] x -------------------------------------
+    def mult(self, mat, x, y):
+        p = self._bcast_tail(x)
+        xu, yu = self.b.duplicate(), self.b.duplicate()
+        xu.array[:] = x.array_r[: self.n_owned]
+        self.A.mult(xu, yu)
+        for g, value in zip(self.G, p, strict=True):
+            yu.axpy(-value, g)
+        y.array[: self.n_owned] = yu.array_r
+        if self.k_local:
+            y.array[self.n_owned :] = [g.dot(xu) for g in self.G]
+        else:
+            [g.dot(xu) for g in self.G]  # collective
+
+    def _bcast_tail(self, x):
+        comm = self.u.function_space.mesh.comm
+        tail = x.array_r[self.n_owned :].copy() if comm.rank == 0 else None
+        return comm.bcast(tail, root=0)
+
+    def save(self) -> np.ndarray:
+        return np.concatenate([self.u.x.array, self.multipliers()])
+
+    def restore(self, saved) -> None:
+        k = len(self.constraints)
+        self.u.x.array[:] = saved[: saved.size - k]
+        for c, value in zip(self.constraints, saved[saved.size - k :], strict=True):
+            c.multiplier.value = value
+
+    def residual_norm(self) -> float:
+        self._join(self.X)
+        self._bordered_residual(self.snes, self.X, self.Fbig)
+        return self.Fbig.norm()
+
+    def solve(self) -> SolveReport:
+        t0 = time.perf_counter()
+        self._join(self.X)
+        self.snes.solve(None, self.X)
+        self._split(self.X)
+        reason = self.snes.getConvergedReason()
+        return SolveReport(
+            converged=reason > 0,
+            iterations=self.snes.getIterationNumber(),
+            residual=self.snes.getFunctionNorm(),
+            wall_s=time.perf_counter() - t0,
+            dofs=self.dofs,
+            ranks=self.ranks,
+            reason=reason,
+        )
+
+
+class _BorderedInverse:
+    """PCApply of the bordered Jacobian by block elimination (see ConstrainedNewtonSolver)."""
+
+    def __init__(self, solver: ConstrainedNewtonSolver):
+        self.s = solver
+
+    def apply(self, pc, r, z):
+        s = self.s
+        r_p = s._bcast_tail(r)
+        ru, z1 = s.b.duplicate(), s.b.duplicate()
+        ru.array[:] = r.array_r[: s.n_owned]
+        s.inner.solve(ru, z1)
+        rhs = np.asarray(r_p) - np.array([g.dot(z1) for g in s.G])
+        dp = np.linalg.solve(s.S, rhs) if len(rhs) else rhs
+        for zk, value in zip(s.Z, dp, strict=True):
+            z1.axpy(value, zk)
+        z.array[: s.n_owned] = z1.array_r
+        if s.k_local:
+            z.array[s.n_owned :] = dp
 
 
 def _insert_command_line(db, prefix: str) -> None:
@@ -181,15 +391,15 @@ class Continuation:
     history: list = field(default_factory=list)
 
     def run(self, targets, start: float = 0.0, on_target=None):
-        u = self.solver.u.x.array
+        solver = self.solver
         lam, step = start, self.control.initial
         prev = None  # (parameter, u) of the previous converged state, for the predictor
         for target in targets:
             while lam < target - 1e-14 * max(1.0, abs(target)):
                 trial = min(lam + step, target)
-                saved = u.copy()
+                saved = solver.save()
                 if self.control.predictor and prev is not None:
-                    u[:] += (trial - lam) / (lam - prev[0]) * (saved - prev[1])
+                    solver.restore(saved + (trial - lam) / (lam - prev[0]) * (saved - prev[1]))
                 self.set_parameter(trial)
                 report = self.solver.solve()
                 self._say(trial, report)
@@ -200,8 +410,7 @@ class Continuation:
                     if report.iterations <= self.control.easy_iterations:
                         step = min(step * self.control.grow, self.control.maximum)
                 else:
-                    u[:] = saved
-                    self.solver.u.x.scatter_forward()
+                    solver.restore(saved)
                     step /= 2
                     if step < self.control.minimum:
                         self.set_parameter(lam)
