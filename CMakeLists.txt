@@ -30,7 +30,9 @@ endforeach()
 # the validation registry at the issue's tolerances, on two ranks, with its JSON record
 add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
-                 rollup-moment active-hinge end-shear scordelis-lo slit-annular --json ${CMAKE_BINARY_DIR}/validation.json
+                 rollup-moment active-hinge end-shear scordelis-lo slit-annular
+                 flat-fluid-dispersion flat-elastic-dispersion
+                 --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})

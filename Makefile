@@ -14,7 +14,7 @@ setup:
 	@bash scripts/setup.sh
 
 demo: setup
-	mpirun -n $(NP) $(PYTHON) demos/sphere_curvature.py
+	mpirun -n $(NP) $(PYTHON) demos/ventral_furrow.py
 
 # the whole CTest matrix: pytest in serial and on 2 ranks, every demo in quick mode, ruff
 test: setup

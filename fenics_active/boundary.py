@@ -45,7 +45,7 @@ class Clamped:
         return _fix(V, surface, self.tag, (0, 1, 2))
 
     def target_normal(self, state, geom):
-        return state.ref.n
+        return state.rest.n
 
 
 @dataclass

@@ -57,6 +57,13 @@ def assemble_vector(b, form):
     dolfinx.fem.petsc.assemble_vector(b, form)
 
 
+def assemble_matrix_once(ufl_form, bcs=()):
+    """Compile and assemble a bilinear form into a new PETSc matrix."""
+    A = dolfinx.fem.petsc.assemble_matrix(form(ufl_form), bcs=list(bcs))
+    A.assemble()
+    return A
+
+
 def assemble_scalar(form) -> float:
     """The rank-local part of a scalar form (sum it over ranks)."""
     return dolfinx.fem.assemble_scalar(form)
@@ -108,6 +115,11 @@ def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):
 # Shell residuals and Jacobians are long C kernels: gcc -O2 spends minutes on them, -O1 a
 # third of that for kernels within a few percent as fast (benchmarks/jit_flags.py measures it).
 JIT_OPTIONS = {"cffi_extra_compile_args": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0").split()}
+
+
+def expression(expr, target: dolfinx.fem.Function):
+    """A compiled UFL expression at the interpolation points of ``target``'s space."""
+    return dolfinx.fem.Expression(expr, target.function_space.element.interpolation_points())
 
 
 def form(ufl_form):

@@ -75,9 +75,13 @@ class InteriorPenalty:
     symmetric: bool = True
     cell_diameter: object = None  # a DG0 Function (`meshes.cell_diameter`), set by the problem
 
-    def interior(self, state, moment, v, D, N, dS):
-        """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`)."""
-        cur, ref, u = state.cur, state.ref, state.u
+    def interior(self, state, moment, v, D, N, dS, D_rate=None):
+        """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`).
+
+        ``D`` scales the penalty of the jump against the rest surface, ``D_rate`` (viscous
+        laws, time-dependent runs) that of its change over the step.
+        """
+        cur, u = state.cur, state.u
         t_raw = ufl.dot(ufl.grad(cur.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
         lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
         t = edge_tangent(cur, N)
@@ -89,33 +93,51 @@ class InteriorPenalty:
                 * (_normal_moment(cur, moment, mu_p, "+") + _normal_moment(cur, moment, mu_m, "-"))
                 / 2
             )
-        jump = edge_angle(cur, N) - edge_angle(ref, N)
+        angle = edge_angle(cur, N)
+        jump = angle - edge_angle(state.rest, N)
+        rate = None if D_rate is None else angle - edge_angle(state.ref, N)
         h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
-        return self._terms(mean_moment, jump, u, v, D, h) * dS
+        return (
+            self._terms(
+                mean_moment, jump if rate is None else rate, u, v, [(D, jump), (D_rate, rate)], h
+            )
+            * dS
+        )
 
-    def constrained(self, state, moment, v, D, N, target, ds):
+    def constrained(self, state, moment, v, D, N, target, ds, D_rate=None):
         """Terms on boundary edges whose normal is prescribed: ``target(geom)`` gives the unit
         normal required of the surface ``geom``; the jump is the angle from n to it, minus the
         same angle on the reference surface."""
-        cur, ref, u = state.cur, state.ref, state.u
+        cur, u = state.cur, state.u
         tau0 = ufl.cross(N, ufl.FacetNormal(state.mesh))
         t_raw = ufl.dot(ufl.grad(cur.x), tau0)
         lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
         mean_moment = None
         if moment is not None:
             mean_moment = lam * _normal_moment(cur, moment, ufl.cross(t_raw / lam, cur.n), None)
-        jump = angle_between(cur.n, target(cur), t_raw / lam) - angle_between(
-            ref.n, target(ref), tau0
+        angle = angle_between(cur.n, target(cur), t_raw / lam)
+        jump = angle - angle_between(state.rest.n, target(state.rest), tau0)
+        rate = None
+        if D_rate is not None:
+            rate = angle - angle_between(state.ref.n, target(state.ref), tau0)
+        penalties = [(D, jump), (D_rate, rate)]
+        return (
+            self._terms(
+                mean_moment, jump if rate is None else rate, u, v, penalties, self.cell_diameter
+            )
+            * ds
         )
-        return self._terms(mean_moment, jump, u, v, D, self.cell_diameter) * ds
 
-    def _terms(self, mean_moment, jump, u, v, D, h):
+    def _terms(self, mean_moment, jump, u, v, penalties, h):
+        """``jump`` enters the consistency and symmetrising terms: the jump against the rest
+        surface in quasi-static solves, its change over the step in time-dependent ones."""
         dtheta = ufl.derivative(jump, u, v)
         terms = []
         if mean_moment is not None:
             terms.append(mean_moment * dtheta)
             if self.symmetric:
                 terms.append(ufl.derivative(mean_moment, u, v) * jump)
-        if D > 0:
-            terms.append(self.beta * D / h * jump * dtheta)
+        for D, angle in penalties:
+            if D is not None and not (isinstance(D, (int, float)) and D <= 0):
+                terms.append(self.beta * D / h * angle * dtheta)
         return _sum(terms) if terms else 0 * dtheta

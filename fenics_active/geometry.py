@@ -100,3 +100,13 @@ def edge_angle(geom: SurfaceGeometry, reference_normal):
 def angle_between(a, b, axis):
     """Signed angle from unit vector ``a`` to unit vector ``b`` about ``axis`` (⊥ to both)."""
     return ufl.atan2(ufl.dot(ufl.cross(a, b), axis), ufl.dot(a, b))
+
+
+def quality(geom: SurfaceGeometry):
+    """Shape quality 2√det M / tr M ∈ (0, 1] of each cell of ``geom`` (1: equilateral,
+    0: degenerate), with M = Wᵀ g W the metric in coordinates where the reference triangle is
+    equilateral (W maps the unit equilateral triangle onto the reference right triangle)."""
+    s3 = 3.0**0.5
+    W = ufl.as_matrix(((1.0, -1.0 / s3), (0.0, 2.0 / s3)))
+    M = W.T * geom.g * W
+    return 2 * ufl.sqrt(ufl.det(M)) / ufl.tr(M)

@@ -104,3 +104,39 @@ def write_json(filename, data, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     path = pathlib.Path(filename)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=1, default=lambda o: np.asarray(o).tolist()) + "\n")
+
+
+class FlowOutput:
+    """XDMF time series of a `dynamics.Flow`: the displacement x - X of the mesh (for
+    ParaView's Warp By Vector), the velocity Δx/Δt, the mean curvature, the entropy production
+    density Tπ (`entropy.production`) and any extra scalar UFL expressions in ``extra``."""
+
+    def __init__(self, flow, filename, extra=None):
+        from fenics_active import entropy
+        from fenics_active import fields as fl
+
+        mesh, state = flow.problem.mesh, flow.problem.state
+        self.flow = flow
+        self.vector = fl.output_space(mesh, (3,))
+        self.scalar = fl.output_space(mesh)
+        production = entropy.production(state, flow.laws)
+        self.expressions = {"mean_curvature": state.ref.mean_curvature}
+        if production:
+            self.expressions["entropy_production"] = sum(production.values())
+        self.expressions.update(extra or {})
+        self.displacement = dolfinx.fem.Function(self.vector, name="displacement")
+        self.velocity = dolfinx.fem.Function(self.vector, name="velocity")
+        self._start = dolfinx.fem.Function(self.vector)
+        self._start.interpolate(lambda p: p)
+        self.series = XDMFSeries(mesh, filename)
+
+    def write(self, t: float) -> None:
+        from fenics_active import fields as fl
+
+        self.displacement.interpolate(self.flow.x)
+        self.displacement.x.array[:] -= self._start.x.array
+        self.velocity.interpolate(self.flow.u)
+        self.velocity.x.array[:] /= float(self.flow.dt.value)
+        out = [self.displacement, self.velocity]
+        out += [fl.project(e, self.scalar, name) for name, e in self.expressions.items()]
+        self.series.write(out, t)

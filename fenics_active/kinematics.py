@@ -42,29 +42,64 @@ def christoffel_change(geom: SurfaceGeometry):
 class ShellState:
     """Everything a constitutive law may use, for displacement ``u`` (a Function).
 
-    ``ref`` and ``cur`` are the SurfaceGeometry of X and x = X + u; ``strain`` is u_ij,
-    ``bending_strain`` κ (the matrix [i, j] = κ_i^j), ``rotation_gradient`` Ω_i, and
-    ``area_ratio`` J = dS/dS_0. Parameters such as Δμ are held by the laws themselves.
+    Three configurations, all on the same mesh (the parameter domain):
+    - ``ref``: the start of the solve, x0 = X (``X``, default the mesh position);
+    - ``cur``: x = X + u;
+    - ``rest``: the stress-free surface of elastic laws (default ``ref``).
+
+    Elastic measures are taken from ``rest``: ``strain`` u_ij = (g - g_rest)/2,
+    ``bending_strain`` κ = C_i^j - C_rest_i^j (the matrix [i, j]), ``rotation_gradient`` Ω_i,
+    ``area_ratio`` J = dS/dS_rest. With a time step ``dt`` (a Constant) the state also has
+    `rates`: the same measures between ``ref`` and ``cur``, divided by dt (backward Euler), so a
+    viscous law pairs with exactly the δg, δC, δΓ of the virtual work with δX → v dt.
+    Parameters such as Δμ are held by the laws themselves.
     """
 
-    def __init__(self, mesh, u, X=None):
-        self.mesh = mesh
-        self.u = u
+    def __init__(self, mesh, u, X=None, rest=None, dt=None):
+        self.mesh, self.u, self.dt = mesh, u, dt
+        self._ref_is_mesh = X is None
         self.X = meshes.position(mesh) if X is None else X
         self.ref = SurfaceGeometry(mesh, self.X)
+        self.rest = self.ref if rest is None else SurfaceGeometry(mesh, rest)
         self.cur = SurfaceGeometry(mesh, self.X + u)
-        self.strain = (self.cur.g - self.ref.g) / 2
-        self.bending_strain = self.cur.C_mixed - self.ref.C_mixed
-        self.christoffel_change = christoffel_change(self.cur)
-        j, k = ufl.indices(2)
+        self.christoffel_change = self._christoffel_from(self.rest, X is None and rest is None)
+        self.strain = (self.cur.g - self.rest.g) / 2
+        self.bending_strain = self.cur.C_mixed - self.rest.C_mixed
+        self.rotation_gradient = self._rotation(self.christoffel_change)
+        self.area_ratio = self.cur.sqrt_g / self.rest.sqrt_g
+
+    def _christoffel_from(self, geom, is_mesh):
+        """Γ(x) - Γ(geom); Γ of the mesh position itself is zero (see christoffel_change)."""
+        change = christoffel_change(self.cur)
+        return change if is_mesh else change - christoffel_change(geom)
+
+    def _rotation(self, dGamma):
+        """Ω_i = ε^j_k ΔΓ^k_ij / 2 in the current configuration."""
+        i, j, k = ufl.indices(3)
         eps_mixed = self.cur.g_inv * self.cur.epsilon  # [j, k] = ε^j_k
-        i = ufl.Index()
-        self.rotation_gradient = ufl.as_vector(
-            eps_mixed[j, k] * self.christoffel_change[k, i, j] / 2, i
+        return ufl.as_vector(eps_mixed[j, k] * dGamma[k, i, j] / 2, i)
+
+    def rates(self):
+        """(v_ij, Ċ_i^j, ω_i): the changes from ``ref`` to ``cur`` over ``dt``.
+
+        v_ij = (g - g_ref)/(2 dt) (label ``DefinitionSymmetricVelocityGradient``); Ċ_i^j, the
+        convected rate of the mixed curvature, stands for DC_ij/Dt (``DefinitionCorotational
+        CurvatureTensor``): they agree on a flat surface and differ by terms of order C·v_ij
+        on a curved one (a departure from the paper, required for one code path with the
+        virtual work, which pairs m̄^i_j with δC_i^j); ω_i the rate of Ω_i.
+        """
+        if self.dt is None:
+            raise ValueError("a rate-dependent (viscous) law needs a time step: use dynamics.Flow")
+        dt = self.dt
+        rotation = self._rotation(self._christoffel_from(self.ref, self._ref_is_mesh))
+        return (
+            (self.cur.g - self.ref.g) / (2 * dt),
+            (self.cur.C_mixed - self.ref.C_mixed) / dt,
+            rotation / dt,
         )
-        self.area_ratio = self.cur.sqrt_g / self.ref.sqrt_g
 
     def lowered_bending_strain(self):
-        """c_ij = (G_ik κ_j^k + G_jk κ_i^k)/2, the paper's c_ij to first order."""
-        Gk = self.ref.g * self.bending_strain.T
+        """c_ij = (G_ik κ_j^k + G_jk κ_i^k)/2 with G the rest metric: the paper's c_ij to
+        first order."""
+        Gk = self.rest.g * self.bending_strain.T
         return (Gk + Gk.T) / 2

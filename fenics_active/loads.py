@@ -84,3 +84,25 @@ class PointForce:
         if not found:
             raise ValueError(f"point force at {self.point}: no mesh node there")
         return dofs, np.asarray(self.force, dtype=float)
+
+
+@dataclass
+class NormalFriction:
+    """External normal friction f = -ξ v_n n (benchmarks S2), per unit current area.
+
+    Needs a time-dependent run (`dynamics.Flow`): v = Δx/Δt. Not scaled by the load factor.
+    """
+
+    xi: float
+    scaled = False
+
+    def __post_init__(self):
+        if not (np.isfinite(self.xi) and self.xi >= 0):
+            raise ValueError(f"normal friction xi must be finite and >= 0, got {self.xi!r}")
+
+    def work(self, state, v, measures):
+        if state.dt is None:
+            raise ValueError("normal friction needs a time step: use dynamics.Flow")
+        n = state.cur.n
+        vn = ufl.dot(state.u, n) / state.dt
+        return -self.xi * vn * ufl.dot(n, v) * state.cur.area_ratio * measures.dx

@@ -46,6 +46,8 @@ class ShellProblem:
         quadrature_degree=None,
         constraints=(),
         reference=None,
+        rest=None,
+        dt=None,
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
@@ -56,7 +58,7 @@ class ShellProblem:
         self.V = meshes.vector_space(mesh, degree)
         self.u = dolfinx.fem.Function(self.V, name="displacement")
         self.v = ufl.TestFunction(self.V)
-        self.state = ShellState(mesh, self.u, X=reference)
+        self.state = ShellState(mesh, self.u, X=reference, rest=rest, dt=dt)
         self.load_factor = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
         self.penalty = penalty or InteriorPenalty()
         if self.penalty.cell_diameter is None:
@@ -84,22 +86,42 @@ class ShellProblem:
         else:
             self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, prefix, options, nodal)
 
-    def bending_scale(self) -> float:
-        return sum(law.bending_scale() for law in self.laws)
+    def bending_scale(self):
+        """D of the edge penalty: Σ of the laws' bending stiffnesses (a number, or a UFL
+        expression when active moments depend on the curvature)."""
+        D = sum(law.bending_scale() for law in self.laws)
+        for law in self.laws:
+            extra = (
+                law.curvature_stiffness(self.state) if hasattr(law, "curvature_stiffness") else None
+            )
+            if extra is not None:
+                D = D + extra
+        return D
+
+    def rate_bending_scale(self):
+        """Σ η_c/dt of the viscous laws (None in quasi-static problems)."""
+        scales = [
+            law.rate_bending_scale(self.state)
+            for law in self.laws
+            if hasattr(law, "rate_bending_scale")
+        ]
+        return sum(scales[1:], scales[0]) if scales else None
 
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
         density = internal_work_density(s, st, v)
         R = density * s.cur.area_ratio * ms.dx if density is not None else 0
-        D = self.bending_scale()
-        R += self.penalty.interior(s, st.moment, v, D, N, ufl.dS(domain=self.mesh, metadata=md))
+        D, D_rate = self.bending_scale(), self.rate_bending_scale()
+        dS = ufl.dS(domain=self.mesh, metadata=md)
+        R += self.penalty.interior(s, st.moment, v, D, N, dS, D_rate)
         for b in self.boundary:
             if b.target_normal(s, s.ref) is not None:
                 target = lambda geom, b=b: b.target_normal(s, geom)  # noqa: E731
-                R += self.penalty.constrained(s, st.moment, v, D, N, target, ms.ds(b.tag))
+                R += self.penalty.constrained(s, st.moment, v, D, N, target, ms.ds(b.tag), D_rate)
         for load in self.loads:
             if hasattr(load, "work"):
-                R -= self.load_factor * load.work(s, v, ms)
+                factor = self.load_factor if getattr(load, "scaled", True) else 1.0
+                R -= factor * load.work(s, v, ms)
         return R
 
     def _nodal_vector(self):
@@ -127,6 +149,13 @@ class ShellProblem:
             control or solvers.StepControl(),
             log=log,
         )
+
+    def position(self) -> dolfinx.fem.Function:
+        """The deformed position x = X + u as a Function of the displacement space."""
+        x = dolfinx.fem.Function(self.V, name="position")
+        x.interpolate(self.state.X)
+        x.x.array[:] += self.u.x.array
+        return x
 
     def evaluate(self, point) -> np.ndarray:
         """u at ``point`` (a 3-vector on the surface), the same on every rank."""

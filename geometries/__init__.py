@@ -4,7 +4,7 @@ Every builder runs gmsh on rank 0 only and returns a distributed, checked
 `fenics_active.meshes.Surface`, so it works unchanged under ``mpirun``.
 """
 
-from geometries.closed import sphere, torus
+from geometries.closed import ellipsoid, sphere, torus
 from geometries.flat import rectangle
 
-__all__ = ["rectangle", "sphere", "torus"]
+__all__ = ["ellipsoid", "rectangle", "sphere", "torus"]

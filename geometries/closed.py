@@ -16,6 +16,25 @@ def sphere(radius: float = 1.0, h: float = 0.2, order: int = 1, comm: MPI.Comm =
     return _occ_boundary("sphere", lambda occ: occ.addSphere(0, 0, 0, radius), h, order, comm)
 
 
+def ellipsoid(
+    a: float,
+    b: float,
+    c: float,
+    h: float = 0.2,
+    order: int = 1,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+):
+    """Ellipsoid x²/a² + y²/b² + z²/c² = 1 (a unit sphere dilated), tagged `SURFACE`."""
+    if not (min(a, b, c) > 0 and h > 0):
+        raise ValueError(f"semi-axes and h must be positive, got {a}, {b}, {c}, h={h}")
+
+    def add(occ):
+        tag = occ.addSphere(0, 0, 0, 1.0)
+        occ.dilate([(3, tag)], 0, 0, 0, a, b, c)
+
+    return _occ_boundary("ellipsoid", add, h, order, comm)
+
+
 def torus(
     major: float = 2.0,
     minor: float = 0.5,

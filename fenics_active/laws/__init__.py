@@ -9,6 +9,8 @@ terms some law supplies enter the residual.
 
 from fenics_active.laws.active import ActiveSurface
 from fenics_active.laws.base import Stresses, combine
+from fenics_active.laws.helfrich import Helfrich
 from fenics_active.laws.hookean import HookeanShell
+from fenics_active.laws.viscous import ViscousSurface
 
-__all__ = ["ActiveSurface", "HookeanShell", "Stresses", "combine"]
+__all__ = ["ActiveSurface", "Helfrich", "HookeanShell", "Stresses", "ViscousSurface", "combine"]

@@ -7,7 +7,9 @@
 
 with C̃^{ij} = C^{ij} - (C_k^k/2) g^{ij} the traceless curvature, all in the deformed
 configuration. m̄ enters the virtual work as the mixed tensor m̄^i_j = m̄^{ik} g_kj.
-Active terms are reactive: they need no sign condition.
+Active terms are reactive: they need no sign condition, and their power on the rates is
+returned by the fuel: with the reaction rate r of label ``ConstitutiveEquationr`` (without
+the dissipative Λ Δμ), t̄_a^{ij} v_ij + m̄_a^i_j Ċ_i^j + r Δμ = 0 (`reaction_rate`).
 """
 
 from __future__ import annotations
@@ -38,19 +40,65 @@ class ActiveSurface:
             k: v for k, v in coefficients.items() if not (isinstance(v, (int, float)) and v == 0)
         }
 
+    kind = "reactive"
+
     def bending_scale(self) -> float:
         return 0.0
 
+    def curvature_stiffness(self, state):
+        """(|ζ'_c| + |ζ̃_c|) |Δμ|: the bending stiffness, of either sign, that the
+        curvature-dependent active moments add. The edge penalty adds it to the laws' D,
+        because these moments see the curvature inside cells but not the kinks on edges;
+        measured on S2 (flat-elastic-dispersion, ζ̃_c Δμ = -0.9 against F = 0.07): without
+        it the growth rate at q = 4 was 6.6 % off on 32 cells. None if neither is present."""
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        terms = [abs(c[k]) for k in ("zeta_c_prime", "zeta_c_tilde") if k in c]
+        if not terms:
+            return None
+        return sum(terms[1:], terms[0]) * abs(self.delta_mu_of(state))
+
+    def reaction_rate(self, state):
+        """r = -(ζ + ζ' C_k^k) v_k^k - 2ζ̃ C̃^{ij} v_ij - (ζ_c + ζ'_c C_k^k) Ċ_k^k
+        - 2ζ̃_c C̃^{ij} Ċ_ij (label ``ConstitutiveEquationr``, classes 0 and UD, Λ = 0),
+        with the rates of `kinematics.ShellState.rates`."""
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        v, Cdot, _ = state.rates()
+        g_inv = state.cur.g_inv
+        Cl = Cdot * state.cur.g
+        Cl = (Cl + Cl.T) / 2
+        trC = ufl.tr(state.cur.C_mixed)
+        C_tilde = g_inv * state.cur.C * g_inv - trC / 2 * g_inv
+        pairs = [
+            ("zeta", ufl.inner(g_inv, v)),
+            ("zeta_prime", trC * ufl.inner(g_inv, v)),
+            ("zeta_tilde", 2 * ufl.inner(C_tilde, v)),
+            ("zeta_c", ufl.tr(Cdot)),
+            ("zeta_c_prime", trC * ufl.tr(Cdot)),
+            ("zeta_c_tilde", 2 * ufl.inner(C_tilde, Cl)),
+        ]
+        terms = [-c[k] * t for k, t in pairs if k in c]
+        return sum(terms[1:], terms[0]) if terms else None
+
     def set(self, delta_mu: float) -> None:
+        """Change Δμ (a number) or, for a `patterns.Activity`, its amplitude."""
         finite("delta_mu", delta_mu)
-        if hasattr(self.delta_mu, "value"):
+        if hasattr(self.delta_mu, "set"):
+            self.delta_mu.set(delta_mu)
+        elif hasattr(self.delta_mu, "value"):
             self.delta_mu.value = delta_mu
         else:
             self.delta_mu = delta_mu
 
+    def delta_mu_of(self, state):
+        """Δμ as a UFL expression on ``state`` (a `patterns.Activity` is evaluated there)."""
+        if hasattr(self.delta_mu, "set") and callable(self.delta_mu):
+            return self.delta_mu(state)
+        self.delta_mu = as_ufl(self.delta_mu, state.mesh)
+        return self.delta_mu
+
     def stresses(self, state) -> Stresses:
         c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
-        self.delta_mu = as_ufl(self.delta_mu, state.mesh)
+        dmu = self.delta_mu_of(state)
         g, g_inv = state.cur.g, state.cur.g_inv
         C_up = g_inv * state.cur.C * g_inv  # C^{ij}
         trC = ufl.tr(state.cur.C_mixed)
@@ -64,7 +112,7 @@ class ActiveSurface:
                 terms.append(c[iso_curv] * trC * g_inv)
             if aniso in c:
                 terms.append(2 * c[aniso] * C_tilde)
-            return sum(terms[1:], terms[0]) * self.delta_mu if terms else None
+            return sum(terms[1:], terms[0]) * dmu if terms else None
 
         t = part("zeta", "zeta_prime", "zeta_tilde")
         m = part("zeta_c", "zeta_c_prime", "zeta_c_tilde")

@@ -34,6 +34,8 @@ class HookeanShell:
     """Hookean shell with moduli E1, E2 (membrane), F1, F2 (bending), G1, G2, K1, K2
     (up-down couplings, class UD) and H1 (normal torque). Moduli that are zero cost nothing."""
 
+    needs_rest = True  # strains are measured from a rest surface
+
     def __init__(self, **moduli):
         unknown = set(moduli) - set(_NAMES)
         if unknown:
@@ -84,7 +86,7 @@ class HookeanShell:
 
     def stresses(self, state) -> Stresses:
         mod = {k: as_ufl(v, state.mesh) for k, v in self.moduli.items()}
-        G_inv, G = state.ref.g_inv, state.ref.g
+        G_inv, G = state.rest.g_inv, state.rest.g
         u = state.strain
         U, tr_u = G_inv * u * G_inv, ufl.inner(G_inv, u)
         cG = G_inv * state.lowered_bending_strain() * G_inv

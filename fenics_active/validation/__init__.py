@@ -12,6 +12,7 @@ import dataclasses
 import time
 from collections.abc import Callable
 
+import numpy as np
 from mpi4py import MPI
 
 CASES: dict[str, Callable] = {}
@@ -60,6 +61,25 @@ def record(case, quantity, value, reference, tolerance, run, scale=None) -> Reco
     )
 
 
+def bound(case, quantity, value, limit, run) -> Record:
+    """A Record for an upper bound: passed if value ≤ limit; the relative error is the
+    relative excess max(0, value/limit - 1) and the tolerance 0."""
+    excess = max(0.0, value / limit - 1.0) if np.isfinite(value) else np.inf
+    return Record(
+        case,
+        quantity,
+        float(value),
+        float(limit),
+        float(excess),
+        0.0,
+        bool(value <= limit),
+        run.dofs,
+        run.ranks,
+        run.iterations,
+        run.wall_s,
+    )
+
+
 @dataclasses.dataclass
 class RunStats:
     """DOFs, ranks, total SNES iterations and wall time of one case's solves."""
@@ -81,7 +101,7 @@ class RunStats:
 
 def load_cases() -> dict[str, Callable]:
     """Import the modules that register cases; the registry."""
-    from fenics_active.validation import elastic, surfaces  # noqa: F401
+    from fenics_active.validation import elastic, viscous  # noqa: F401
 
     return CASES
 

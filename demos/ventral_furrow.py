@@ -1,0 +1,143 @@
+# ---
+# jupytext:
+#   text_representation:
+#     extension: .py
+#     format_name: percent
+# ---
+
+# %% [markdown]
+# # Ventral furrow: apical constriction folds an ellipsoidal embryo
+#
+# A *Drosophila* embryo at gastrulation is a single-layered epithelium on an ellipsoid about
+# 500 µm long and 180 µm across. Cells of a ventral band (the mesoderm) constrict their
+# apical (outer) sides; the band bends inwards and the embryo invaginates a furrow.
+#
+# We model the epithelium as a Koiter shell (Hookean law of Salbreux & Jülicher 2017,
+# label `ElasticConstitutiveEquationmij`) with an *active bending moment* in the band,
+# $\bar m^{ij}_a = \zeta_c \Delta\mu\, g^{ij}$ (class UD, the torque of apical constriction),
+# at fixed enclosed volume (the yolk is incompressible). Δμ is ramped from 0 to its final
+# value by load continuation; each step is one SNES solve of the virtual-work residual.
+#
+# Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp).
+# Output in `output/ventral_furrow/`: `ventral_furrow.xdmf` (displacement, mean curvature,
+# t̄, m̄ and Δμ per step, for ParaView: *Warp By Vector* with the displacement),
+# `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png`.
+
+# %%
+import argparse
+import pathlib
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import io, plotting, solvers
+from fenics_active.boundary import Pinned
+from fenics_active.constraints import EnclosedVolume
+from fenics_active.laws import ActiveSurface, HookeanShell
+from fenics_active.patterns import Activity, Band, smooth_step
+from fenics_active.problem import ShellProblem
+from geometries import ellipsoid
+
+parser = argparse.ArgumentParser(description="ventral furrow invagination")
+parser.add_argument("--quick", action="store_true", help="coarse mesh, short ramp")
+parser.add_argument("--out", default="output/ventral_furrow")
+args, _ = parser.parse_known_args()
+comm = MPI.COMM_WORLD
+say = solvers.root_print(comm)
+out = pathlib.Path(args.out)
+t_start = time.perf_counter()
+
+# %% [markdown]
+# ## Geometry
+# Semi-axes 250 µm (anterior–posterior, x) and 90 µm (y, z); the ventral side is z < 0.
+# Second-order triangles of size h represent the curvature inside each cell.
+
+# %%
+A, B = 250.0, 90.0
+h = 30.0 if args.quick else 15.0
+surface = ellipsoid(A, B, B, h=h, order=2, comm=comm)
+
+# %% [markdown]
+# ## Laws and the mesodermal band
+# Elastic sheet: Young's modulus 1 (the unit of stress), Poisson ratio 0.4, thickness 8 µm.
+# The band: |y| < 30 µm on the ventral side, |x| < 200 µm, edges smoothed over 6 and 20 µm.
+# The active moment's scale ζ_c is the one that would bend a flat strip of the shell into a
+# radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1; the ramp goes to Δμ = 3.
+
+# %%
+shell = HookeanShell.koiter(1.0, 0.4, 8.0)
+bending = shell.bending_scale()
+
+
+def mesoderm(X):
+    ventral = smooth_step(X[2] + 0.5 * B, 0.1 * B)  # z < -B/2, smoothly
+    return Band((0, 1, 0), 30.0, edge=6.0)(X) * Band((1, 0, 0), 200.0, edge=20.0)(X) * ventral
+
+
+activity = Activity(mesoderm, amplitude=0.0)
+laws = [shell, ActiveSurface(activity, zeta_c=6 * bending / B)]
+
+# %% [markdown]
+# ## Edge conditions and the volume constraint
+# A closed surface has no edges; six pinned displacement components at the poles and on the
+# dorsal side remove the rigid motions (they carry no load: the active stresses and the
+# pressure are self-equilibrated). The enclosed volume is held by a Lagrange multiplier,
+# the pressure difference, solved together with u.
+
+# %%
+pins = [Pinned((A, 0, 0)), Pinned((-A, 0, 0), (1, 2)), Pinned((0, 0, B), (1,))]
+volume = EnclosedVolume()
+problem = ShellProblem(surface, laws, boundary=pins, constraints=[volume], prefix="furrow_")
+say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), volume {volume.target:.4g} µm³")
+
+# %% [markdown]
+# ## Activity ramp
+# Continuation on the amplitude of Δμ; at each target we record the invagination depth,
+# the inward displacement of the ventral midline point (0, 0, -B), and write the fields.
+
+# %%
+final = 3.0
+targets = final * (np.linspace(0.25, 1.0, 4) if args.quick else np.linspace(0.1, 1.0, 10))
+output = io.ShellOutput(problem, out / "ventral_furrow.xdmf", delta_mu=activity(problem.state))
+output.write(0.0)
+rows = []
+
+
+def on_target(value, report):
+    depth = problem.evaluate((0.0, 0.0, -B))[2]
+    rows.append(
+        {
+            "activity": value,
+            "depth_um": depth,
+            "pressure": volume.pressure,
+            "snes_iterations": report.iterations,
+            "dofs": report.dofs,
+            "ranks": report.ranks,
+            "wall_s": time.perf_counter() - t_start,
+        }
+    )
+    say(f"activity {value:.3g}: invagination depth {depth:.4g} µm, pressure {volume.pressure:.3g}")
+    output.write(value)
+    io.write_csv(out / "ventral_furrow.csv", rows, comm)
+
+
+continuation = problem.continuation(
+    set_parameter=activity.set, log=say, control=solvers.StepControl(initial=0.1, maximum=0.25)
+)
+continuation.run(targets, on_target=on_target)
+
+# %% [markdown]
+# ## The final shape
+# The surface coloured by Δμ, seen from below and the side (pyvista, off-screen).
+
+# %%
+plotting.snapshot(
+    problem.position(),
+    out / "ventral_furrow.png",
+    scalar=activity(problem.state),
+    name="Δμ",
+    title=f"ventral furrow, depth {rows[-1]['depth_um']:.1f} µm",
+    camera=[(-3.0 * A, -0.9 * A, -0.5 * A), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
+)
+say(f"done in {time.perf_counter() - t_start:.1f} s: {out}")

@@ -1,0 +1,207 @@
+"""Time stepping of viscous active surfaces (backward Euler, Lagrangian mesh motion).
+
+Each step solves for the step displacement Δx = v Δt on the current position x^n (a
+Function); the laws see a `kinematics.ShellState` with ``ref`` = x^n, ``rest`` = x^0 (for
+elastic laws) and ``dt``, so rates are the virtual-work variations with δX → v Δt and a
+viscous law and an elastic law go through the same residual (`problem.ShellProblem`).
+After a converged step x^{n+1} = x^n + Δx: material points ride on the mesh nodes
+(``mesh_motion="lagrangian"``), or, with ``mesh_motion="ale"``, the nodes then slide
+tangentially to keep the triangles well shaped (`ale.TangentialSmoothing`; fluid laws only).
+
+A failed solve is undone and retried with half the step (down to ``min_dt``); the step grows
+back after easy solves. After each step the shape quality of every cell (`geometry.quality`)
+is checked: below ``min_quality`` the run stops with `MeshQualityError`, leaving x at the
+last good state (already written by the caller's ``on_step``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import dolfinx
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import compat, meshes
+from fenics_active.geometry import quality
+from fenics_active.problem import ShellProblem
+
+# Time steps are solved to a relative residual of 1e-8 or until the Newton correction is
+# below 1e-10 of the step displacement: the viscous operators scale with 1/dt, and their
+# round-off floor lies above the quasi-static solver's absolute tolerance.
+FLOW_OPTIONS = {"snes_rtol": 1e-8, "snes_stol": 1e-10}
+
+
+class MeshQualityError(RuntimeError):
+    """The moving mesh degenerated; x holds the last good state."""
+
+
+class TimeStepError(RuntimeError):
+    """The step fell below its minimum without a converged solve."""
+
+
+@dataclass
+class StepRecord:
+    step: int
+    time: float
+    dt: float
+    iterations: int
+    residual: float
+    wall_s: float
+    min_quality: float
+    dofs: int
+    ranks: int
+
+    def line(self) -> str:
+        return (
+            f"step {self.step}: t = {self.time:.6g} (dt {self.dt:.3g}), {self.iterations} SNES "
+            f"iterations, |R| = {self.residual:.2e}, quality ≥ {self.min_quality:.3f}, "
+            f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"
+        )
+
+
+class Flow:
+    """Backward-Euler flow of a surface with the given laws, edge conditions, loads and
+    constraints (see the module docstring). ``dt`` must be positive."""
+
+    def __init__(
+        self,
+        surface,
+        laws,
+        dt,
+        boundary=(),
+        loads=(),
+        constraints=(),
+        degree=2,
+        prefix="flow_",
+        options=None,
+        min_dt=None,
+        max_dt=None,
+        min_quality=0.1,
+        initial=None,
+        mesh_motion="lagrangian",
+    ):
+        if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
+            raise ValueError(f"the time step must be a positive number, got dt = {dt!r}")
+        mesh = surface.mesh
+        V = meshes.vector_space(mesh, degree)
+        self.x = dolfinx.fem.Function(V, name="position")
+        self.x.interpolate(lambda p: p)
+        self.x0 = self.x.copy()  # the rest surface of elastic laws: the mesh
+        if initial is not None:  # start away from the rest surface, x(0) = initial(X)
+            self.x.interpolate(initial)
+        self.x_start = self.x.copy()
+        self.dt = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(dt))
+        self.problem = ShellProblem(
+            surface,
+            laws,
+            boundary,
+            loads,
+            degree=degree,
+            prefix=prefix,
+            options={**FLOW_OPTIONS, **(options or {})},
+            constraints=constraints,
+            reference=self.x,
+            rest=self.x0,
+            dt=self.dt,
+        )
+        self.problem.set_load_factor(1.0)
+        self.laws = self.problem.laws
+        self.min_dt, self.max_dt = min_dt or dt / 64, max_dt or dt
+        self.min_quality = min_quality
+        self.time, self.steps = 0.0, 0
+        self._quality = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
+        self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
+        self.history: list[StepRecord] = []
+        self.smoothing = self._mesh_motion(mesh_motion)
+
+    def _mesh_motion(self, kind):
+        if kind == "lagrangian":
+            return None
+        if kind != "ale":
+            raise ValueError(f"mesh_motion must be 'lagrangian' or 'ale', got {kind!r}")
+        elastic = [type(law).__name__ for law in self.laws if getattr(law, "needs_rest", False)]
+        if elastic:
+            raise ValueError(
+                f"ALE mesh motion redistributes material points; the laws {elastic} keep a rest "
+                "state, which would have to follow them: use mesh_motion='lagrangian'"
+            )
+        from fenics_active.ale import TangentialSmoothing
+
+        return TangentialSmoothing(self.x)
+
+    def reset(self) -> None:
+        """Back to t = 0 with the initial position (parameters are left as they are)."""
+        self.x.x.array[:] = self.x_start.x.array
+        self.u.x.array[:] = 0.0
+        self.time, self.steps, self.history = 0.0, 0, []
+
+    @property
+    def u(self):
+        """The step displacement Δx = v Δt of the last step."""
+        return self.problem.u
+
+    def min_cell_quality(self) -> float:
+        self._quality.interpolate(self._quality_expr)
+        local = self._quality.x.array.min() if self._quality.x.array.size else 1.0
+        return self.x.function_space.mesh.comm.allreduce(float(local), op=MPI.MIN)
+
+    def step(self, log=None) -> StepRecord:
+        """One step of the current dt (halved on failure); x advances by Δx."""
+        t0 = time.perf_counter()
+        solver, dt = self.problem.solver, float(self.dt.value)
+        previous = solver.save()
+        while True:
+            report = self.problem.solve()
+            if report.converged:
+                break
+            if log:
+                log(f"  step at dt = {dt:.3g} failed ({report.line()}); halving")
+            dt /= 2
+            if dt < self.min_dt:
+                solver.restore(previous)
+                raise TimeStepError(f"time step below {self.min_dt:g} at t = {self.time:g}")
+            solver.restore(previous)
+            self.u.x.array[:] *= 0.5  # the predictor scaled to the shorter step
+            self.dt.value = dt
+        self.x.x.array[:] += self.u.x.array
+        if self.smoothing is not None:
+            self.smoothing.apply()
+        self.time += dt
+        self.steps += 1
+        q = self.min_cell_quality()
+        record = StepRecord(
+            self.steps,
+            self.time,
+            dt,
+            report.iterations,
+            report.residual,
+            time.perf_counter() - t0,
+            q,
+            report.dofs,
+            report.ranks,
+        )
+        self.history.append(record)
+        if report.iterations <= 4 and dt < self.max_dt:
+            self.dt.value = min(2 * dt, self.max_dt)
+            self.u.x.array[:] *= float(self.dt.value) / dt
+        if q < self.min_quality:
+            raise MeshQualityError(
+                f"cell shape quality {q:.3f} < {self.min_quality} after step {self.steps} "
+                f"(t = {self.time:g}): the mesh is degenerating; stopping at the last good state"
+            )
+        return record
+
+    def run(self, t_end: float, on_step=None, log=None):
+        """Step until ``t_end`` (the last step is shortened to land on it)."""
+        while self.time < t_end - 1e-12 * max(1.0, t_end):
+            remaining = t_end - self.time
+            if float(self.dt.value) > remaining:
+                self.dt.value = remaining
+            record = self.step(log)
+            if log:
+                log(record.line())
+            if on_step is not None:
+                on_step(self, record)
+        return self.history

@@ -1,0 +1,104 @@
+"""Viscous surface of Salbreux & Jülicher (2017), classes 0 and UD (labels
+``ConstitutiveEquationtij``, ``ConstitutiveEquationmij``, ``ConstitutiveEquationmn``):
+
+    t̄^{ij} = 2η ṽ^{ij} + η_b v_k^k g^{ij} + 2η̄ (DC̃/Dt)^{ij} + η̄_b (DC_k^k/Dt) g^{ij}
+    m̄^{ij} = 2η_c (DC̃/Dt)^{ij} + η_cb (DC_k^k/Dt) g^{ij} + 2η̄ ṽ^{ij} + η̄_b v_k^k g^{ij}
+    m_n^i  = λ ω^i
+
+with the rates of `kinematics.ShellState.rates` (backward Euler over the step): v_ij, the
+bending rate taken as the symmetric covariant tensor Ċ_ij = sym(Ċ_i^k g_kj) of the convected
+rate of C_i^j (so that m̄^{ij} Ċ_ij = m̄^i_j Ċ_i^j, the pairing of the virtual work), and ω_i
+the rate of the rotation gradient (the paper's ∂_i ω_n - C_ij ω^j). A tilde is the traceless
+part. Indices are moved with the metric at the end of the step.
+
+Entropy production (label ``EntropyProduction``) of these terms is the quadratic form
+2(η|ṽ|² + 2η̄ ṽ:Ċ̃ + η_c|Ċ̃|²) + η_b (tr v)² + 2η̄_b tr v tr Ċ + η_cb (tr Ċ)² + λ|ω|², which is
+non-negative for all rates iff η, η_c, η_b, η_cb, λ ≥ 0, η η_c ≥ η̄² and η_b η_cb ≥ η̄_b²;
+the constructor refuses coefficients outside this set (strictly where η̄ or η̄_b appear).
+"""
+
+from __future__ import annotations
+
+import ufl
+
+from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
+
+_NAMES = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam")
+_NONNEGATIVE = ("eta", "eta_b", "eta_c", "eta_cb", "lam")
+
+
+class ViscousSurface:
+    """Viscosities η (shear), η_b (bulk), η̄, η̄_b (up-down couplings), η_c, η_cb (bending),
+    λ (normal torque). Absent or zero coefficients cost nothing."""
+
+    kind = "dissipative"
+
+    def __init__(self, **coefficients):
+        unknown = set(coefficients) - set(_NAMES)
+        if unknown:
+            raise TypeError(f"unknown viscosities {sorted(unknown)}; known: {_NAMES}")
+        for k, v in coefficients.items():
+            finite(k, v)
+        self.coefficients = {
+            k: v for k, v in coefficients.items() if not (isinstance(v, (int, float)) and v == 0)
+        }
+        _check_entropy(self.coefficients)
+
+    def bending_scale(self) -> float:
+        return 0.0
+
+    def rate_bending_scale(self, state):
+        c = self.coefficients
+        if "eta_c" not in c and "eta_cb" not in c:
+            return 0.0
+        scale = [as_ufl(c[k], state.mesh) for k in ("eta_c", "eta_cb") if k in c]
+        return sum(scale[1:], scale[0]) / state.dt
+
+    def stresses(self, state) -> Stresses:
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        v, Cdot, omega = state.rates()
+        g, g_inv = state.cur.g, state.cur.g_inv
+        Cl = Cdot * g
+        Cl = (Cl + Cl.T) / 2
+        v_up, C_up = g_inv * v * g_inv, g_inv * Cl * g_inv
+        tr_v, tr_C = ufl.inner(g_inv, v), ufl.tr(Cdot)
+        dev_v, dev_C = v_up - tr_v / 2 * g_inv, C_up - tr_C / 2 * g_inv
+
+        def combo(pairs):
+            terms = [c[k] * t for k, t in pairs if k in c]
+            return sum(terms[1:], terms[0]) if terms else None
+
+        t = combo(
+            [
+                ("eta", 2 * dev_v),
+                ("eta_b", tr_v * g_inv),
+                ("eta_bar", 2 * dev_C),
+                ("eta_bar_b", tr_C * g_inv),
+            ]
+        )
+        m = combo(
+            [
+                ("eta_c", 2 * dev_C),
+                ("eta_cb", tr_C * g_inv),
+                ("eta_bar", 2 * dev_v),
+                ("eta_bar_b", tr_v * g_inv),
+            ]
+        )
+        mn = c["lam"] * g_inv * omega if "lam" in c else None
+        return Stresses(tension=t, moment=None if m is None else m * g, normal_torque=mn)
+
+
+def _check_entropy(c):
+    numbers = {k: float(v) for k, v in c.items() if isinstance(v, (int, float))}
+    get = lambda k: numbers.get(k, 0.0)  # noqa: E731
+    for k in _NONNEGATIVE:
+        if get(k) < 0:
+            raise CoefficientError(
+                f"viscosity {k} = {get(k)} < 0 violates positive entropy production"
+            )
+    for a, b, bar in (("eta", "eta_c", "eta_bar"), ("eta_b", "eta_cb", "eta_bar_b")):
+        if bar in numbers and not get(a) * get(b) > get(bar) ** 2:
+            raise CoefficientError(
+                f"positive entropy production needs {a} {b} > {bar}^2, got "
+                f"{a} = {get(a)}, {b} = {get(b)}, {bar} = {get(bar)}"
+            )

@@ -1,1 +1,0 @@
-"""Geometry cases: curvature of meshed surfaces against the exact values."""

@@ -1,0 +1,320 @@
+"""Validation of time-dependent surfaces: growth rates of flat-membrane instabilities
+(benchmarks.md S1, S2; paper labels ``FluidInstability1``, ``FluidInstability2``, appendix
+``LinearStability``).
+
+A half wavelength [0, π/q] × [0, w] of a flat surface carries the height mode h = A cos(qx)
+(A = 1e-3 π/q, the linear regime); symmetry planes on all four edges make the mode exact
+(periodic conditions would need dolfinx_mpc) and one pinned u_z at x = π/(2q), where the mode
+vanishes, removes the free vertical translation. One backward-Euler step gives the amplitude
+a1 from a0 = (z(0) - z(π/q))/2; the growth rate of the discrete linear system is then
+σ = (a1 - a0)/(Δt a1), exact for a single mode whatever Δt (the naive ln(a1/a0)/Δt has an
+O(σΔt) error; see benchmarks/dispersion.py). Thresholds: bisection on Δμ for σ = 0 at a
+fixed q, against the root of the formula at that q.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import fields, solvers
+from fenics_active.boundary import Pinned, Symmetry
+from fenics_active.dynamics import Flow
+from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
+from fenics_active.loads import NormalFriction
+from fenics_active.validation import RunStats, bound, record, register
+from geometries import flat
+
+ACTIVE = ("zeta", "zeta_prime", "zeta_tilde", "zeta_c", "zeta_c_prime", "zeta_c_tilde")
+
+# S1: every coefficient of the formula is present and non-zero
+FLUID = dict(
+    gamma=1.0,
+    kappa=0.1,
+    eta=1.0,
+    eta_c=1.0,
+    eta_bar=0.5,
+    zeta=1.0,
+    zeta_prime=0.3,
+    zeta_tilde=0.2,
+    zeta_c=-0.6,
+    zeta_c_prime=0.1,
+    zeta_c_tilde=-0.3,
+)
+# S2: all Hookean moduli of classes 0 and UD. The formula is the linear theory about a
+# stress-free sheet; the active tension ζΔμ must stay small against E (here ≤ 0.04 E): at
+# ζΔμ = 2E (an earlier choice) the large-deformation law (t̄ = S/J) stiffens the in-plane
+# response to E + ζΔμ and the K/E coupling term was 7 % off.
+ELASTIC = dict(
+    E1=10.0,
+    E2=5.0,
+    F1=0.05,
+    F2=0.02,
+    G1=0.03,
+    G2=0.01,
+    K1=0.2,
+    K2=0.1,
+    xi=1.0,
+    zeta=0.2,
+    zeta_prime=0.3,
+    zeta_tilde=0.2,
+    zeta_c=-0.6,
+    zeta_c_prime=0.1,
+    zeta_c_tilde=-0.3,
+)
+
+
+def fluid_rate(q, dmu, p=FLUID):
+    """σ(q) of S1 (η_b = η_cb = η̄_b = 0)."""
+    bracket = (
+        2 * p["kappa"]
+        + (p["zeta_c_tilde"] + p["zeta_c_prime"]) * dmu
+        + p["eta_bar"] * (p["zeta_c"] - p["zeta_prime"] - p["zeta_tilde"]) * dmu / p["eta"]
+    )
+    num = (p["gamma"] + p["zeta"] * dmu) * q**2 + bracket * q**4
+    return -num / ((p["eta_c"] - p["eta_bar"] ** 2 / p["eta"]) * q**4)
+
+
+def elastic_rate(q, dmu, p=ELASTIC):
+    """σ(q) of S2: ξσ = -ζΔμ q² - [F + (ζ'_c + ζ̃_c)Δμ - (K/E)(G + (ζ' + ζ̃ - ζ_c)Δμ)] q⁴."""
+    F, K = p["F1"] + p["F2"], p["K1"] + p["K2"]
+    E, G = p["E1"] + p["E2"], p["G1"] + p["G2"]
+    bracket = (
+        F
+        + (p["zeta_c_prime"] + p["zeta_c_tilde"]) * dmu
+        - K / E * (G + (p["zeta_prime"] + p["zeta_tilde"] - p["zeta_c"]) * dmu)
+    )
+    return -(p["zeta"] * dmu * q**2 + bracket * q**4) / p["xi"]
+
+
+class ModeRun:
+    """One height mode of wavenumber q on a strip of nx × 2 second-order cells."""
+
+    def __init__(self, kind, q, nx, dt, dmu=0.0, amplitude=1e-3, comm=None):
+        self.q, self.dt = q, dt
+        self.L = np.pi / q
+        self.W = 2 * self.L / nx
+        A, L = amplitude * self.L, self.L
+        comm = comm or MPI.COMM_WORLD
+        height = lambda x: A * np.cos(q * x)  # noqa: E731
+        bcs = [
+            Symmetry(flat.LEFT, 0),
+            Symmetry(flat.RIGHT, 0),
+            Symmetry(flat.BOTTOM, 1),
+            Symmetry(flat.TOP, 1),
+            Pinned((L / 2, 0.0, 0.0), (2,)),
+        ]
+        p = FLUID if kind == "fluid" else ELASTIC
+        self.active = ActiveSurface(float(dmu), **{k: p[k] for k in ACTIVE})
+        if kind == "fluid":
+            surface = flat.rectangle(
+                L, self.W, nx, 2, order=2, comm=comm, mapping=lambda x, y: (x, y, height(x))
+            )
+            laws = [
+                ViscousSurface(eta=p["eta"], eta_c=p["eta_c"], eta_bar=p["eta_bar"]),
+                Helfrich(gamma=p["gamma"], kappa=p["kappa"]),
+                self.active,
+            ]
+            self.flow = Flow(surface, laws, dt, boundary=bcs)
+        else:  # flat rest surface, perturbed start
+            surface = flat.rectangle(L, self.W, nx, 2, order=1, comm=comm)
+            moduli = {k: p[k] for k in ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2")}
+            self.flow = Flow(
+                surface,
+                [HookeanShell(**moduli), self.active],
+                dt,
+                boundary=bcs,
+                loads=[NormalFriction(p["xi"])],
+                initial=lambda x: np.stack([x[0], x[1], height(x[0])]),
+            )
+
+    def amplitude(self) -> float:
+        z = [fields.evaluate(self.flow.x, (x, self.W / 2, 0.0))[2] for x in (0.0, self.L)]
+        return (z[0] - z[1]) / 2
+
+    def rate(self, dmu):
+        """(σ from one backward-Euler step, naive ln(a1/a0)/Δt, SNES iterations)."""
+        self.flow.reset()
+        self.active.set(dmu)
+        a0 = self.amplitude()
+        rec = self.flow.step()
+        a1 = self.amplitude()
+        return (a1 - a0) / (self.dt * a1), np.log(a1 / a0) / self.dt, rec.iterations
+
+
+def _bisect(run, lo, hi, rtol, stats):
+    """Δμ in [lo, hi] where the numerical σ changes sign, to rtol of the bracket end."""
+    s_lo = run.rate(lo)[0]
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        s_mid, _, its = run.rate(mid)
+        stats.iterations += its
+        if np.sign(s_mid) == np.sign(s_lo):
+            lo, s_lo = mid, s_mid
+        else:
+            hi = mid
+        if abs(hi - lo) < rtol * abs(mid):
+            break
+    return (lo + hi) / 2
+
+
+def _dispersion(kind, level, regimes, thresholds, exact, tol, dt=0.01, cells=(16, 8)):
+    """Growth rates in each regime and thresholds; records against the formula."""
+    nx = cells[0] if level == "full" else cells[1]
+    case = f"flat-{kind}-dispersion"
+    records = []
+    log = solvers.root_print(MPI.COMM_WORLD)
+    for name, dmu, qs in regimes:
+        for q in qs:
+            stats = RunStats()
+            run = ModeRun(kind, q, nx, dt, dmu)
+            sigma, _, its = run.rate(dmu)
+            assert abs(exact(q, dmu)) * dt < 0.5, "backward Euler needs |σ| Δt < 1"
+            stats.iterations, stats.dofs = its, run.flow.problem.solver.dofs
+            stats.stop()
+            log(f"  {name}: q = {q}, Δμ = {dmu}: σ = {sigma:.6g} (exact {exact(q, dmu):.6g})")
+            records.append(record(case, f"sigma {name} q={q:g}", sigma, exact(q, dmu), tol, stats))
+    for name, q, lo, hi, root in thresholds:
+        stats = RunStats()
+        run = ModeRun(kind, q, nx, dt)
+        found = _bisect(run, lo, hi, 1e-3, stats)
+        stats.dofs = run.flow.problem.solver.dofs
+        stats.stop()
+        log(f"  threshold {name} at q = {q}: Δμ* = {found:.6g} (exact {root:.6g})")
+        records.append(record(case, f"threshold {name} q={q:g}", found, root, tol, stats))
+    return records
+
+
+def _root(rate, q, lo, hi):
+    """Δμ with rate(q, Δμ) = 0 (the formula is linear in Δμ at fixed q)."""
+    a, b = rate(q, lo), rate(q, hi)
+    return lo - a * (hi - lo) / (b - a)
+
+
+@register("flat-fluid-dispersion")
+def flat_fluid_dispersion(level: str):
+    """S1 growth rates at three q per regime, thresholds by bisection; ≤ 2 % (coarse 3 %)."""
+    regimes = [
+        ("stable", 0.0, (1.0, 2.0, 3.0)),
+        ("tension-unstable", -2.0, (0.25, 0.4, 0.55)),
+        ("bending-unstable", 1.5, (2.0, 3.0, 4.0)),
+    ]
+    thresholds = [
+        ("tension", 0.5, -3.0, 0.0, _root(fluid_rate, 0.5, -3.0, 0.0)),
+        ("bending", 2.0, 0.0, 3.0, _root(fluid_rate, 2.0, 0.0, 3.0)),
+    ]
+    return _dispersion(
+        "fluid", level, regimes, thresholds, fluid_rate, 0.02 if level == "full" else 0.03
+    )
+
+
+@register("flat-elastic-dispersion")
+def flat_elastic_dispersion(level: str):
+    """S2 growth rates at three q per regime, thresholds by bisection; ≤ 2 % (coarse 3 %)."""
+    regimes = [
+        ("stable", 0.1, (1.0, 2.0, 3.0)),
+        ("tension-unstable", -0.5, (0.3, 0.45, 0.6)),
+        ("bending-unstable", 3.0, (1.5, 2.0, 3.0)),
+    ]
+    thresholds = [
+        ("tension", 0.5, -1.0, 0.05, _root(elastic_rate, 0.5, -1.0, 0.05)),
+        ("bending", 2.0, 0.05, 3.0, _root(elastic_rate, 2.0, 0.05, 3.0)),
+    ]
+    return _dispersion(
+        "elastic",
+        level,
+        regimes,
+        thresholds,
+        elastic_rate,
+        0.02 if level == "full" else 0.03,
+        dt=1e-3,
+        cells=(64, 32),
+    )
+
+
+# cortex-ring: a viscous active spherical shell (radius R0) with a uniform cortical tension
+# and an equatorial ring of extra active tension, at conserved volume, constricts. Laws:
+# ViscousSurface (η, η_b, η_c), Helfrich (κ, a small bending rigidity) and ActiveSurface
+# (ζ Δμ with Δμ = 1 + ring(z), fixed in space: frame "current"). Six pinned components on
+# the equator remove the rigid motions and keep the furrow in the plane z = 0.
+CORTEX = dict(
+    R0=1.0, eta=1.0, eta_b=1.0, eta_c=0.01, kappa=0.01, ring=4.0, width=0.15, edge=0.05, target=0.3
+)
+
+
+def cortex_ring(h, mesh_motion="ale", comm=None, dt=0.05, t_end=20.0, log=None, on_step=None):
+    """Run until the furrow radius (min ρ = √(x²+y²) of the nodes with |z| < R0/10) is below
+    CORTEX["target"] R0 or t_end; returns (flow, [(t, furrow radius, volume error)])."""
+    from fenics_active import compat
+    from fenics_active.constraints import EnclosedVolume
+    from fenics_active.patterns import Activity, Ring
+    from geometries import closed
+
+    p = CORTEX
+    R0 = p["R0"]
+    comm = comm or MPI.COMM_WORLD
+    surface = closed.sphere(R0, h=h, order=2, comm=comm)
+    ring = Ring((0, 0, 1), p["width"], edge=p["edge"])
+    activity = Activity(lambda X: 1.0 + p["ring"] * ring(X), amplitude=1.0, frame="current")
+    laws = [
+        ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
+        Helfrich(kappa=p["kappa"]),
+        ActiveSurface(activity, zeta=1.0),
+    ]
+    pins = [Pinned((R0, 0, 0), (1, 2)), Pinned((-R0, 0, 0), (1, 2)), Pinned((0, R0, 0), (0, 2))]
+    volume = EnclosedVolume()
+    flow = Flow(
+        surface, laws, dt, boundary=pins, constraints=[volume], max_dt=0.2, mesh_motion=mesh_motion
+    )
+    history = []
+
+    def furrow_radius():
+        x = flow.x.x.array.reshape(-1, 3)
+        near = np.abs(x[:, 2]) < 0.1 * R0
+        rho = np.sqrt(x[near, 0] ** 2 + x[near, 1] ** 2)
+        return comm.allreduce(float(rho.min()) if rho.size else np.inf, op=MPI.MIN)
+
+    value = compat.form(volume.value)
+
+    def measure(flow, record=None):
+        saved = flow.u.x.array.copy()
+        flow.u.x.array[:] = 0.0
+        vol = comm.allreduce(compat.assemble_scalar(value), op=MPI.SUM)
+        flow.u.x.array[:] = saved
+        history.append((flow.time, furrow_radius(), vol / volume.target - 1))
+        if on_step is not None:
+            on_step(flow, history[-1])
+
+    measure(flow)
+    while flow.time < t_end and history[-1][1] > p["target"] * R0:
+        record = flow.step(log)
+        measure(flow, record)
+        if log:
+            log(record.line() + f", furrow radius {history[-1][1]:.4f}")
+    return flow, history
+
+
+@register("cortex-ring")
+def cortex_ring_case(level: str):
+    """The ALE run reaches a furrow radius ≤ 0.3 R0 without a mesh failure (coarse: h = 0.25,
+    full: h = 0.12). The volume is exact after each material step; the tangential
+    redistribution changes it at second order (bound 1e-3, measured in the note)."""
+    from fenics_active.dynamics import MeshQualityError, TimeStepError
+
+    h = 0.12 if level == "full" else 0.25
+    stats = RunStats()
+    try:
+        flow, history = cortex_ring(h, log=solvers.root_print(MPI.COMM_WORLD))
+        radius = history[-1][1]
+    except (MeshQualityError, TimeStepError) as error:
+        flow, history, radius = None, [], np.inf
+        solvers.root_print(MPI.COMM_WORLD)(f"  cortex-ring failed: {error}")
+    if flow is not None:
+        stats.iterations = sum(r.iterations for r in flow.history)
+        stats.dofs = flow.problem.solver.dofs
+    stats.stop()
+    drift = max((abs(v) for _, _, v in history), default=np.inf)
+    return [
+        bound("cortex-ring", "furrow radius / R0 (bound 0.3)", radius, CORTEX["target"], stats),
+        bound("cortex-ring", "max relative volume change (bound 1e-3)", drift, 1e-3, stats),
+    ]

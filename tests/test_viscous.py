@@ -1,0 +1,134 @@
+"""Viscous surfaces: admissibility, entropy production, Helfrich stresses from the energy,
+flow Jacobians after the mesh has moved, growth rates (coarse S1/S2), rank independence."""
+
+import dolfinx
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+from test_variations import _jacobian_check, _random_field
+
+from fenics_active import entropy, meshes
+from fenics_active.dynamics import Flow
+from fenics_active.forms import internal_work_density
+from fenics_active.kinematics import ShellState
+from fenics_active.laws import ActiveSurface, Helfrich, ViscousSurface
+from fenics_active.laws.base import CoefficientError
+from fenics_active.validation import viscous
+from geometries import flat, sphere
+
+
+@pytest.mark.parametrize(
+    "coefficients, message",
+    [
+        ({"eta": -1.0}, "eta = -1.0 < 0"),
+        ({"eta_c": -0.1}, "eta_c = -0.1 < 0"),
+        ({"lam": -2.0}, "lam = -2.0 < 0"),
+        ({"eta_b": -1.0, "eta_cb": 1.0}, "eta_b = -1.0 < 0"),
+        ({"eta": 1.0, "eta_c": 1.0, "eta_bar": 1.0}, "eta eta_c > eta_bar"),
+        ({"eta_b": 1.0, "eta_cb": 0.5, "eta_bar_b": 0.8}, "eta_b eta_cb > eta_bar_b"),
+        ({"eta": float("nan")}, "not finite"),
+    ],
+)
+def test_inadmissible_viscosities_are_refused(coefficients, message):
+    with pytest.raises(CoefficientError, match=message):
+        ViscousSurface(**coefficients)
+
+
+def test_non_positive_time_step_is_refused(comm):
+    surface = flat.rectangle(1.0, 1.0, 2, 2, comm=comm)
+    for dt in (0.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="time step must be a positive number"):
+            Flow(surface, [ViscousSurface(eta=1.0)], dt)
+
+
+def _curved_state(comm, dt=0.1):
+    mesh = sphere(radius=1.0, h=0.5, order=2, comm=comm).mesh
+    V = meshes.vector_space(mesh, 2)
+    u = _random_field(V, 5, 0.02)
+    return ShellState(mesh, u, dt=dolfinx.fem.Constant(mesh, dt)), V
+
+
+def _pointwise(expr, mesh):
+    """expr at the quadrature-like points of a DG2 space (min over all ranks)."""
+    Q = dolfinx.fem.functionspace(mesh, ("DG", 2))
+    f = dolfinx.fem.Function(Q)
+    f.interpolate(dolfinx.fem.Expression(expr, Q.element.interpolation_points()))
+    return f.x.array
+
+
+def test_entropy_production_is_non_negative_and_active_terms_do_not_dissipate(comm):
+    state, _ = _curved_state(comm)
+    mesh = state.mesh
+    names = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam")
+    const = {k: dolfinx.fem.Constant(mesh, 1.0) for k in names}
+    viscous_law = ViscousSurface(**const)
+    active = ActiveSurface(
+        dolfinx.fem.Constant(mesh, 1.0),
+        **{k: dolfinx.fem.Constant(mesh, 1.0) for k in viscous.ACTIVE},
+    )
+    dissipation = entropy.production(state, [viscous_law, Helfrich(gamma=1.0, kappa=0.5)])
+    total = sum(dissipation.values())
+    reactive = sum(entropy.production(state, [active]).values())
+    scale = sum(abs(t) for t in entropy.production(state, [active]).values())
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        eta, eta_c, eta_b, eta_cb = rng.uniform(0.1, 2.0, 4)
+        values = dict(
+            eta=eta,
+            eta_c=eta_c,
+            eta_b=eta_b,
+            eta_cb=eta_cb,
+            eta_bar=0.99 * np.sqrt(eta * eta_c) * rng.uniform(-1, 1),
+            eta_bar_b=0.99 * np.sqrt(eta_b * eta_cb) * rng.uniform(-1, 1),
+            lam=rng.uniform(0.1, 2.0),
+        )
+        for k, v in values.items():
+            const[k].value = v
+        assert comm.allreduce(_pointwise(total, mesh).min(), op=MPI.MIN) >= -1e-12
+        assert comm.allreduce(_pointwise(total, mesh).max(), op=MPI.MAX) > 1e-6
+        big = comm.allreduce(_pointwise(scale, mesh).max(), op=MPI.MAX)
+        small = comm.allreduce(np.abs(_pointwise(reactive, mesh)).max(), op=MPI.MAX)
+        assert big > 1e-3 and small < 1e-12 * big
+
+
+def test_helfrich_stresses_are_the_derivative_of_the_energy(comm):
+    state, V = _curved_state(comm)
+    law = Helfrich(gamma=0.7, kappa=0.3, kappa_g=-0.2, C0=0.4)
+    v = ufl.TestFunction(V)
+    dx = ufl.dx(domain=state.mesh, metadata={"quadrature_degree": 4})
+    residual = internal_work_density(state, law.stresses(state), v) * state.cur.area_ratio * dx
+    energy = law.energy_density(state) * state.cur.area_ratio * dx
+    a = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(residual))
+    b = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(ufl.derivative(energy, state.u, v)))
+    for vec in (a, b):
+        vec.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+    assert (a - b).norm() <= 1e-10 * b.norm()
+
+
+@pytest.mark.parametrize("kind", ["fluid", "elastic"])
+def test_flow_jacobian_after_the_mesh_has_moved(comm, kind):
+    run = viscous.ModeRun(kind, 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm)
+    for _ in range(3):
+        run.flow.step()
+    assert run.flow.steps == 3 and np.abs(run.flow.u.x.array).max() > 0
+    assert _jacobian_check(run.flow.problem) < 1e-6
+
+
+@pytest.mark.parametrize("case", ["flat-fluid-dispersion", "flat-elastic-dispersion"])
+def test_dispersion_cases_coarse(case):
+    from fenics_active.validation import load_cases
+
+    records = load_cases()[case]("coarse")
+    failed = [(r.quantity, r.value, r.reference, r.relative_error) for r in records if not r.passed]
+    assert len(records) == 11 and not failed
+
+
+def test_growth_rate_is_independent_of_rank_count(comm):
+    def rate(c):
+        return viscous.ModeRun("fluid", 2.0, 8, 0.01, dmu=0.5, comm=c).rate(0.5)[0]
+
+    here = rate(comm)
+    serial = comm.bcast(rate(MPI.COMM_SELF) if comm.rank == 0 else None, root=0)
+    assert abs(here - serial) <= 1e-9 * abs(serial)
