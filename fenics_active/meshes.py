@@ -43,6 +43,27 @@ class Surface:
         return _tagged(self.cell_tags, tag, "cell", self.comm)
 
 
+def mark_patch(surface: Surface, tag: int, inside) -> Surface:
+    """A copy of ``surface`` whose cells with midpoint x where ``inside(x)`` (vectorised over
+    the columns of a 3 × n array) carry the cell tag ``tag`` (a named patch: a band, a cap, a
+    ring); other cells keep their tags. An error if no cell of any rank is inside."""
+    mesh = surface.mesh
+    tdim = mesh.topology.dim
+    n = mesh.topology.index_map(tdim).size_local + mesh.topology.index_map(tdim).num_ghosts
+    cells = np.arange(n, dtype=np.int32)
+    mid = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+    chosen = np.asarray(inside(mid.T), dtype=bool)
+    if not mesh.comm.allreduce(int(chosen.sum()), op=MPI.SUM):
+        raise MeshError(f"patch {tag}: no cell midpoint satisfies the predicate")
+    values = np.zeros(n, dtype=np.int32)
+    if surface.cell_tags is not None:
+        values[surface.cell_tags.indices] = surface.cell_tags.values
+    values[chosen] = tag
+    keep = np.flatnonzero(values)
+    tags = dolfinx.mesh.meshtags(mesh, tdim, cells[keep], values[keep])
+    return Surface(mesh, tags, surface.facet_tags)
+
+
 def _tagged(tags, tag: int, what: str, comm: MPI.Comm) -> np.ndarray:
     if tags is None:
         raise MeshError(f"the mesh has no {what} tags, so {what} tag {tag} cannot be found")

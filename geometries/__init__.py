@@ -5,6 +5,18 @@ Every builder runs gmsh on rank 0 only and returns a distributed, checked
 """
 
 from geometries.closed import ellipsoid, sphere, torus
+from geometries.curved import cylinder_sector, slit_annulus
 from geometries.flat import rectangle
+from geometries.occ import disc, spherical_cap, tube
 
-__all__ = ["ellipsoid", "rectangle", "sphere", "torus"]
+__all__ = [
+    "cylinder_sector",
+    "disc",
+    "ellipsoid",
+    "rectangle",
+    "slit_annulus",
+    "sphere",
+    "spherical_cap",
+    "torus",
+    "tube",
+]

@@ -116,13 +116,17 @@ def test_flow_jacobian_after_the_mesh_has_moved(comm, kind):
     assert _jacobian_check(run.flow.problem) < 1e-6
 
 
-@pytest.mark.parametrize("case", ["flat-fluid-dispersion", "flat-elastic-dispersion"])
-def test_dispersion_cases_coarse(case):
+@pytest.mark.parametrize(
+    "case, count",
+    [("flat-fluid-dispersion", 11), ("flat-elastic-dispersion", 11), ("cortex-ring", 2),
+     ("helfrich-sphere", 2)],
+)
+def test_viscous_cases_coarse(case, count):
     from fenics_active.validation import load_cases
 
     records = load_cases()[case]("coarse")
     failed = [(r.quantity, r.value, r.reference, r.relative_error) for r in records if not r.passed]
-    assert len(records) == 11 and not failed
+    assert len(records) == count and not failed
 
 
 def test_growth_rate_is_independent_of_rank_count(comm):

@@ -15,6 +15,7 @@ fixed q, against the root of the formula at that q.
 from __future__ import annotations
 
 import numpy as np
+import ufl
 from mpi4py import MPI
 
 from fenics_active import fields, solvers
@@ -317,4 +318,69 @@ def cortex_ring_case(level: str):
     return [
         bound("cortex-ring", "furrow radius / R0 (bound 0.3)", radius, CORTEX["target"], stats),
         bound("cortex-ring", "max relative volume change (bound 1e-3)", drift, 1e-3, stats),
+    ]
+
+
+# helfrich-sphere: a passive viscous vesicle (Helfrich γ, κ; viscosities η, η_b, η_c) started
+# as a prolate ellipsoid at fixed enclosed volume; γ > 0 lowers the area until the sphere of
+# that volume is reached, whose bending energy ∫ κ (C_k^k)² dS is 16πκ (paper's convention).
+# The mesh moves by ALE: with Lagrangian motion the discrete energy drives tangential node
+# motion (measured at h = 0.4: cell quality 0.76 -> 0.14 by t = 3.5 and the steps collapse).
+VESICLE = dict(a=1.0, c=1.4, gamma=1.0, kappa=1.0, eta=1.0, eta_b=1.0, eta_c=0.1)
+
+
+def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
+    """(flow, [(t, bending energy / 16πκ, area / sphere area)]) of the relaxing vesicle."""
+    from fenics_active import compat
+    from fenics_active.constraints import EnclosedVolume
+    from geometries import closed
+
+    p = VESICLE
+    comm = comm or MPI.COMM_WORLD
+    surface = closed.ellipsoid(p["a"], p["a"], p["c"], h=h, order=2, comm=comm)
+    pins = [Pinned((p["a"], 0, 0), (1, 2)), Pinned((-p["a"], 0, 0), (1, 2)),
+            Pinned((0, p["a"], 0), (0, 2))]
+    laws = [ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
+            Helfrich(gamma=p["gamma"], kappa=p["kappa"])]
+    volume = EnclosedVolume()
+    flow = Flow(surface, laws, dt, boundary=pins, constraints=[volume], max_dt=1.0,
+                mesh_motion="ale")
+    state, dx = flow.problem.state, flow.problem.measures.dx
+    J = state.ref.area_ratio
+    bending = Helfrich(kappa=p["kappa"]).energy_density(state)
+    forms = [compat.form(ufl.replace(bending, {state.u: 0 * state.u}) * J * dx),
+             compat.form(J * dx)]
+    sphere_area = 4 * np.pi * (3 * volume.target / (4 * np.pi)) ** (2 / 3)
+    history = []
+
+    def measure(flow, record=None):
+        energy, area = (comm.allreduce(compat.assemble_scalar(f), op=MPI.SUM) for f in forms)
+        history.append((flow.time, energy / (16 * np.pi * p["kappa"]), area / sphere_area))
+        if log:
+            log(f"  t = {flow.time:.4g}: E/16πκ = {history[-1][1]:.6f}, "
+                f"area / sphere's = {history[-1][2]:.6f}")
+
+    measure(flow)
+    flow.run(t_end, on_step=measure, log=log)
+    return flow, history
+
+
+@register("helfrich-sphere")
+def helfrich_sphere(level: str):
+    """The relaxed vesicle: area against the sphere of the same volume (≤ 1e-3) and bending
+    energy against 16πκ (≤ 1e-3 full, h = 0.15; coarse h = 0.3: 5e-2). The energy error is
+    that of second-order geometry itself: a gmsh sphere of second order has ∫(C_k^k)² dS/16π
+    - 1 = -7.3e-2, -3.6e-2, -1.7e-2, -9.8e-3, -4.3e-3 at h = 0.4, 0.3, 0.2, 0.15, 0.1 (rate 2),
+    so the full level does not reach 1e-3 (see the issue note)."""
+    h, t_end, tol = (0.15, 6.0, 1e-3) if level == "full" else (0.3, 4.0, 5e-2)
+    stats = RunStats()
+    flow, history = vesicle(h, t_end=t_end, log=solvers.root_print(MPI.COMM_WORLD))
+    stats.iterations = sum(r.iterations for r in flow.history)
+    stats.dofs = flow.problem.solver.dofs
+    stats.stop()
+    _, energy, area = history[-1]
+    return [
+        record("helfrich-sphere", "area / area of the sphere of equal volume", area, 1.0, 1e-3,
+               stats),
+        record("helfrich-sphere", "bending energy / 16 pi kappa", energy, 1.0, tol, stats),
     ]

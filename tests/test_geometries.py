@@ -1,0 +1,44 @@
+"""gmsh builders: areas against the exact surfaces, boundary tags, outward normals, patches."""
+
+import numpy as np
+import pytest
+import ufl
+
+from fenics_active import fields, meshes
+from geometries import ellipsoid, occ
+
+
+RIM = 2 * np.pi * np.sin(np.pi / 3)
+
+
+@pytest.mark.parametrize(
+    "build, area, edges",
+    [
+        (lambda c: occ.disc(1.0, 0.25, order=2, comm=c), np.pi, {occ.EDGE: 2 * np.pi}),
+        (lambda c: occ.tube(1.0, 2.0, 0.25, order=2, comm=c), 4 * np.pi,
+         {occ.BOTTOM: 2 * np.pi, occ.TOP: 2 * np.pi}),
+        (lambda c: occ.spherical_cap(1.0, np.pi / 3, 0.25, order=2, comm=c), np.pi,
+         {occ.EDGE: RIM}),
+    ],
+)
+def test_open_surfaces_have_their_area_and_tags(comm, build, area, edges):
+    surface = build(comm)
+    mesh = surface.mesh
+    assert fields.integral(1.0, mesh) == pytest.approx(area, rel=1e-4)
+    ds = ufl.ds(domain=mesh, subdomain_data=surface.facet_tags)
+    for tag, length in edges.items():
+        assert fields.integral(1.0, mesh, ds(tag)) == pytest.approx(length, rel=1e-4)
+
+
+def test_ellipsoid_area_and_named_patch(comm):
+    a, c = 1.0, 1.4
+    surface = ellipsoid(a, a, c, h=0.2, order=2, comm=comm)
+    e = np.sqrt(1 - a**2 / c**2)
+    exact = 2 * np.pi * a**2 * (1 + c / (a * e) * np.arcsin(e))
+    assert fields.integral(1.0, surface.mesh) == pytest.approx(exact, rel=1e-4)
+    banded = meshes.mark_patch(surface, 7, lambda x: np.abs(x[2]) < 0.3)
+    dx = ufl.dx(domain=surface.mesh, subdomain_data=banded.cell_tags)
+    band = fields.integral(1.0, surface.mesh, dx(7))
+    assert 0 < band < fields.integral(1.0, surface.mesh)
+    with pytest.raises(meshes.MeshError, match="no cell midpoint"):
+        meshes.mark_patch(surface, 8, lambda x: x[2] > 10)
