@@ -47,14 +47,14 @@ t_start = time.perf_counter()
 # ## Shell, patch and constraints
 # Thickness 10 µm, E = 1, ν = 0.4. The patch is the cap within 45 µm (straight-line
 # distance) of the south pole, its edge smoothed over 8 µm. The active moment's scale is the
-# one that bends a flat strip to a radius R/2 at Δμ = 1.
+# one that bends a flat strip to a radius R/6 at Δμ = 1.
 
 # %%
 R = 100.0
 surface = sphere(R, h=30.0 if args.quick else 15.0, order=2, comm=comm)
 shell = HookeanShell.koiter(1.0, 0.4, 10.0)
 activity = Activity(Disc((0.0, 0.0, -R), 45.0, edge=8.0), amplitude=0.0)
-laws = [shell, ActiveSurface(activity, zeta_c=shell.bending_scale() * 2 / R)]
+laws = [shell, ActiveSurface(activity, zeta_c=shell.bending_scale() * 6 / R)]
 pins = [Pinned((0, 0, R)), Pinned((R, 0, 0), (1, 2)), Pinned((0, R, 0), (0,))]
 constraints = [] if args.free_volume else [EnclosedVolume()]
 problem = ShellProblem(surface, laws, boundary=pins, constraints=constraints, prefix="cap_")
@@ -87,7 +87,7 @@ def on_target(value, report):
     io.write_csv(out / "spherical_invagination.csv", rows, comm)
 
 
-targets = [0.25, 0.5] if args.quick else [0.1 * k for k in range(1, 11)]
+targets = [0.5, 1.0] if args.quick else [0.1 * k for k in range(1, 11)]
 problem.continuation(
     set_parameter=activity.set, log=say, control=solvers.StepControl(initial=0.1, maximum=0.25)
 ).run(targets, on_target=on_target)

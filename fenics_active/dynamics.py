@@ -111,6 +111,7 @@ class Flow:
         self.min_dt, self.max_dt = min_dt or dt / 64, max_dt or dt
         self.min_quality = min_quality
         self.time, self.steps = 0.0, 0
+        self._calm = 3  # steps since the last halving of dt
         self._quality = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
         self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
         self.history: list[StepRecord] = []
@@ -135,7 +136,7 @@ class Flow:
         """Back to t = 0 with the initial position (parameters are left as they are)."""
         self.x.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
-        self.time, self.steps, self.history = 0.0, 0, []
+        self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
 
     @property
     def u(self):
@@ -152,6 +153,7 @@ class Flow:
         t0 = time.perf_counter()
         solver, dt = self.problem.solver, float(self.dt.value)
         previous = solver.save()
+        halved = False
         while True:
             report = self.problem.solve()
             if report.converged:
@@ -159,6 +161,7 @@ class Flow:
             if log:
                 log(f"  step at dt = {dt:.3g} failed ({report.line()}); halving")
             dt /= 2
+            halved = True
             if dt < self.min_dt:
                 solver.restore(previous)
                 raise TimeStepError(f"time step below {self.min_dt:g} at t = {self.time:g}")
@@ -183,7 +186,9 @@ class Flow:
             report.ranks,
         )
         self.history.append(record)
-        if report.iterations <= 4 and dt < self.max_dt:
+        # grow after easy steps, but not for the next 3 steps after a failure
+        self._calm = 0 if halved else self._calm + 1
+        if report.iterations <= 4 and dt < self.max_dt and self._calm >= 3:
             self.dt.value = min(2 * dt, self.max_dt)
             self.u.x.array[:] *= float(self.dt.value) / dt
         if q < self.min_quality:

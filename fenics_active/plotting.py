@@ -61,9 +61,12 @@ def snapshot(position, filename, scalar=None, name="", title="", camera=None):
             values.append(vals)
         offset += pts.shape[0]
     grid = pv.UnstructuredGrid(np.concatenate(cells), np.concatenate(types), np.vstack(points))
-    plotter = pv.Plotter(off_screen=True, window_size=(1200, 800))
     if values:
         grid.point_data[name or "value"] = np.concatenate(values)
+    # the ranks' pieces share their interface nodes: merge them, or shading shows seams
+    grid = grid.clean(tolerance=1e-12 * max(1.0, float(np.ptp(grid.points))))
+    plotter = pv.Plotter(off_screen=True, window_size=(1200, 800))
+    if values:
         plotter.add_mesh(
             grid,
             scalars=name or "value",

@@ -47,8 +47,7 @@ def disc(radius: float, h: float, order: int = 1, comm: MPI.Comm = MPI.COMM_WORL
         return _gmsh.finish(comm, order)
 
 
-def tube(radius: float, length: float, h: float, order: int = 1,
-         comm: MPI.Comm = MPI.COMM_WORLD):
+def tube(radius: float, length: float, h: float, order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD):
     """The open cylinder x² + y² = radius², 0 ≤ z ≤ length; BOTTOM at z = 0, TOP at z = length."""
     _positive("tube", radius=radius, length=length, h=h)
     import gmsh
@@ -61,8 +60,7 @@ def tube(radius: float, length: float, h: float, order: int = 1,
             out = occ.extrude([(1, circle)], 0, 0, -length)
             occ.synchronize()
             face = [t for d, t in out if d == 2]
-            curves = [t for _, t in gmsh.model.getBoundary([(2, f) for f in face],
-                                                           oriented=False)]
+            curves = [t for _, t in gmsh.model.getBoundary([(2, f) for f in face], oriented=False)]
             z = {c: gmsh.model.occ.getCenterOfMass(1, c)[2] for c in curves}
             _gmsh.physical_group(2, face, FACE, "tube")
             _gmsh.physical_group(1, [c for c in curves if z[c] < length / 2], BOTTOM, "bottom")
@@ -71,8 +69,9 @@ def tube(radius: float, length: float, h: float, order: int = 1,
         return _outward(_gmsh.finish(comm, order), lambda X: ufl.as_vector((X[0], X[1], 0 * X[2])))
 
 
-def spherical_cap(radius: float, angle: float, h: float, order: int = 1,
-                  comm: MPI.Comm = MPI.COMM_WORLD):
+def spherical_cap(
+    radius: float, angle: float, h: float, order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD
+):
     """The part of the sphere |x| = radius within the polar angle ``angle`` of the north
     pole (0 < angle < π), its rim tagged EDGE: a unit disc mesh mapped onto the sphere by
     polar angle = angle × (distance from the centre), every node (also the mid-edge nodes

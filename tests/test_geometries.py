@@ -7,7 +7,6 @@ import ufl
 from fenics_active import fields, meshes
 from geometries import ellipsoid, occ
 
-
 RIM = 2 * np.pi * np.sin(np.pi / 3)
 
 
@@ -15,10 +14,16 @@ RIM = 2 * np.pi * np.sin(np.pi / 3)
     "build, area, edges",
     [
         (lambda c: occ.disc(1.0, 0.25, order=2, comm=c), np.pi, {occ.EDGE: 2 * np.pi}),
-        (lambda c: occ.tube(1.0, 2.0, 0.25, order=2, comm=c), 4 * np.pi,
-         {occ.BOTTOM: 2 * np.pi, occ.TOP: 2 * np.pi}),
-        (lambda c: occ.spherical_cap(1.0, np.pi / 3, 0.25, order=2, comm=c), np.pi,
-         {occ.EDGE: RIM}),
+        (
+            lambda c: occ.tube(1.0, 2.0, 0.25, order=2, comm=c),
+            4 * np.pi,
+            {occ.BOTTOM: 2 * np.pi, occ.TOP: 2 * np.pi},
+        ),
+        (
+            lambda c: occ.spherical_cap(1.0, np.pi / 3, 0.25, order=2, comm=c),
+            np.pi,
+            {occ.EDGE: RIM},
+        ),
     ],
 )
 def test_open_surfaces_have_their_area_and_tags(comm, build, area, edges):

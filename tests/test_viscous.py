@@ -118,8 +118,12 @@ def test_flow_jacobian_after_the_mesh_has_moved(comm, kind):
 
 @pytest.mark.parametrize(
     "case, count",
-    [("flat-fluid-dispersion", 11), ("flat-elastic-dispersion", 11), ("cortex-ring", 2),
-     ("helfrich-sphere", 2)],
+    [
+        ("flat-fluid-dispersion", 11),
+        ("flat-elastic-dispersion", 11),
+        ("cortex-ring", 2),
+        ("helfrich-sphere", 2),
+    ],
 )
 def test_viscous_cases_coarse(case, count):
     from fenics_active.validation import load_cases

@@ -298,11 +298,11 @@ def cortex_ring(h, mesh_motion="ale", comm=None, dt=0.05, t_end=20.0, log=None, 
 @register("cortex-ring")
 def cortex_ring_case(level: str):
     """The ALE run reaches a furrow radius ≤ 0.3 R0 without a mesh failure (coarse: h = 0.25,
-    full: h = 0.12). The volume is exact after each material step; the tangential
+    full: h = 0.15). The volume is exact after each material step; the tangential
     redistribution changes it at second order (bound 1e-3, measured in the note)."""
     from fenics_active.dynamics import MeshQualityError, TimeStepError
 
-    h = 0.12 if level == "full" else 0.25
+    h = 0.15 if level == "full" else 0.25
     stats = RunStats()
     try:
         flow, history = cortex_ring(h, log=solvers.root_print(MPI.COMM_WORLD))
@@ -338,18 +338,26 @@ def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
     p = VESICLE
     comm = comm or MPI.COMM_WORLD
     surface = closed.ellipsoid(p["a"], p["a"], p["c"], h=h, order=2, comm=comm)
-    pins = [Pinned((p["a"], 0, 0), (1, 2)), Pinned((-p["a"], 0, 0), (1, 2)),
-            Pinned((0, p["a"], 0), (0, 2))]
-    laws = [ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
-            Helfrich(gamma=p["gamma"], kappa=p["kappa"])]
+    pins = [
+        Pinned((p["a"], 0, 0), (1, 2)),
+        Pinned((-p["a"], 0, 0), (1, 2)),
+        Pinned((0, p["a"], 0), (0, 2)),
+    ]
+    laws = [
+        ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
+        Helfrich(gamma=p["gamma"], kappa=p["kappa"]),
+    ]
     volume = EnclosedVolume()
-    flow = Flow(surface, laws, dt, boundary=pins, constraints=[volume], max_dt=1.0,
-                mesh_motion="ale")
+    flow = Flow(
+        surface, laws, dt, boundary=pins, constraints=[volume], max_dt=1.0, mesh_motion="ale"
+    )
     state, dx = flow.problem.state, flow.problem.measures.dx
     J = state.ref.area_ratio
     bending = Helfrich(kappa=p["kappa"]).energy_density(state)
-    forms = [compat.form(ufl.replace(bending, {state.u: 0 * state.u}) * J * dx),
-             compat.form(J * dx)]
+    forms = [
+        compat.form(ufl.replace(bending, {state.u: 0 * state.u}) * J * dx),
+        compat.form(J * dx),
+    ]
     sphere_area = 4 * np.pi * (3 * volume.target / (4 * np.pi)) ** (2 / 3)
     history = []
 
@@ -357,8 +365,10 @@ def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
         energy, area = (comm.allreduce(compat.assemble_scalar(f), op=MPI.SUM) for f in forms)
         history.append((flow.time, energy / (16 * np.pi * p["kappa"]), area / sphere_area))
         if log:
-            log(f"  t = {flow.time:.4g}: E/16πκ = {history[-1][1]:.6f}, "
-                f"area / sphere's = {history[-1][2]:.6f}")
+            log(
+                f"  t = {flow.time:.4g}: E/16πκ = {history[-1][1]:.6f}, "
+                f"area / sphere's = {history[-1][2]:.6f}"
+            )
 
     measure(flow)
     flow.run(t_end, on_step=measure, log=log)
@@ -380,7 +390,8 @@ def helfrich_sphere(level: str):
     stats.stop()
     _, energy, area = history[-1]
     return [
-        record("helfrich-sphere", "area / area of the sphere of equal volume", area, 1.0, 1e-3,
-               stats),
+        record(
+            "helfrich-sphere", "area / area of the sphere of equal volume", area, 1.0, 1e-3, stats
+        ),
         record("helfrich-sphere", "bending energy / 16 pi kappa", energy, 1.0, tol, stats),
     ]
