@@ -72,3 +72,37 @@ def evaluate(f, point) -> np.ndarray:
         value = f.eval(p, cell).ravel()
     best = mesh.comm.allreduce((dist, mesh.comm.rank), op=MPI.MINLOC)
     return mesh.comm.bcast(value, root=best[1])
+
+
+def curvature_energy(geom) -> float:
+    """∫ (C_k^k)² dS of the surface ``geom`` (a `geometry.SurfaceGeometry`), with the curvature
+    of each cell T taken as its total curvature including the kinks of its edges,
+
+        Σ_T (∫_T C_k^k dS + ½ Σ_{E ⊂ ∂T} θ_E |E|)² / |T|,
+
+    which is how a C0 discretisation carries curvature (cells and edges). The cell integrals
+    alone miss the kinks: on a second-order gmsh sphere their ∫(C_k^k)² dS is 7.3e-2, 1.7e-2,
+    9.8e-3 low at h = 0.4, 0.2, 0.15, this estimate 1.6e-4, 6.0e-7, 1.2e-7 off (measured)."""
+    import dolfinx.fem.petsc
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from fenics_active.geometry import edge_angle
+    from fenics_active.meshes import reference_normal
+
+    mesh = geom.mesh
+    N = reference_normal(mesh)
+    Q = dolfinx.fem.functionspace(mesh, ("DG", 0))
+    v = ufl.TestFunction(Q)
+    md = {"quadrature_degree": 6}
+    dx, dS = ufl.dx(domain=mesh, metadata=md), ufl.dS(domain=mesh, metadata=md)
+    tangent = ufl.dot(ufl.grad(geom.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(mesh)("+")))
+    stretch = ufl.sqrt(ufl.dot(tangent, tangent))
+    total = ufl.tr(geom.C_mixed) * v * geom.area_ratio * dx
+    total += edge_angle(geom, N) * stretch * ufl.avg(v) * dS
+    vectors = []
+    for form in (total, v * geom.area_ratio * dx):
+        b = dolfinx.fem.petsc.assemble_vector(compat.form(form))
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        vectors.append(b.array.copy())
+    return mesh.comm.allreduce(float(np.sum(vectors[0] ** 2 / vectors[1])), op=MPI.SUM)

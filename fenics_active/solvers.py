@@ -121,11 +121,20 @@ class NewtonSolver:
         self._residual(self.snes, self.x, self.b)
         return self.b.norm()
 
+    def _unknowns(self):
+        """The SNES vector, filled from u."""
+        self.x.array[:] = compat.petsc_vec(self.u).array_r
+        return self.x
+
+    def _take(self, x):
+        """u (and any multipliers) from the SNES vector."""
+        self._update(x)
+
     def solve(self) -> SolveReport:
         t0 = time.perf_counter()
-        self.x.array[:] = compat.petsc_vec(self.u).array_r
-        self.snes.solve(None, self.x)
-        self._update(self.x)
+        x = self._unknowns()
+        self.snes.solve(None, x)
+        self._take(x)
         reason = self.snes.getConvergedReason()
         return SolveReport(
             converged=reason > 0,
@@ -303,21 +312,12 @@ class ConstrainedNewtonSolver(NewtonSolver):
         self._bordered_residual(self.snes, self.X, self.Fbig)
         return self.Fbig.norm()
 
-    def solve(self) -> SolveReport:
-        t0 = time.perf_counter()
+    def _unknowns(self):
         self._join(self.X)
-        self.snes.solve(None, self.X)
-        self._split(self.X)
-        reason = self.snes.getConvergedReason()
-        return SolveReport(
-            converged=reason > 0,
-            iterations=self.snes.getIterationNumber(),
-            residual=self.snes.getFunctionNorm(),
-            wall_s=time.perf_counter() - t0,
-            dofs=self.dofs,
-            ranks=self.ranks,
-            reason=reason,
-        )
+        return self.X
+
+    def _take(self, x):
+        self._split(x)
 
 
 class _BorderedInverse:

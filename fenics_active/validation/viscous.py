@@ -15,7 +15,6 @@ fixed q, against the root of the formula at that q.
 from __future__ import annotations
 
 import numpy as np
-import ufl
 from mpi4py import MPI
 
 from fenics_active import fields, solvers
@@ -352,17 +351,13 @@ def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
         surface, laws, dt, boundary=pins, constraints=[volume], max_dt=1.0, mesh_motion="ale"
     )
     state, dx = flow.problem.state, flow.problem.measures.dx
-    J = state.ref.area_ratio
-    bending = Helfrich(kappa=p["kappa"]).energy_density(state)
-    forms = [
-        compat.form(ufl.replace(bending, {state.u: 0 * state.u}) * J * dx),
-        compat.form(J * dx),
-    ]
+    area_form = compat.form(state.ref.area_ratio * dx)
     sphere_area = 4 * np.pi * (3 * volume.target / (4 * np.pi)) ** (2 / 3)
     history = []
 
     def measure(flow, record=None):
-        energy, area = (comm.allreduce(compat.assemble_scalar(f), op=MPI.SUM) for f in forms)
+        area = comm.allreduce(compat.assemble_scalar(area_form), op=MPI.SUM)
+        energy = p["kappa"] * fields.curvature_energy(state.ref)
         history.append((flow.time, energy / (16 * np.pi * p["kappa"]), area / sphere_area))
         if log:
             log(
