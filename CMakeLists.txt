@@ -38,4 +38,5 @@ add_test(NAME validate
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})
 
 get_property(ALL_TESTS DIRECTORY PROPERTY TESTS)
-set_tests_properties(${ALL_TESTS} PROPERTIES ENVIRONMENT "${MPI_ENV}" TIMEOUT 2400)
+# generous: on a fresh machine the JIT cache is cold and the first pytest run compiles every form
+set_tests_properties(${ALL_TESTS} PROPERTIES ENVIRONMENT "${MPI_ENV}" TIMEOUT 5400)

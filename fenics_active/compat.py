@@ -114,12 +114,18 @@ def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):
 
 # Shell residuals and Jacobians are long C kernels: gcc -O2 spends minutes on them, -O1 a
 # third of that for kernels within a few percent as fast (benchmarks/jit_flags.py measures it).
-JIT_OPTIONS = {"cffi_extra_compile_args": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0").split()}
+JIT_OPTIONS = {
+    "cffi_extra_compile_args": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0").split(),
+    # a process that finds another compiling the same form waits for it (DOLFINx's default,
+    # 10 s, is shorter than one shell kernel takes to compile)
+    "timeout": 1800,
+}
 
 
 def expression(expr, target: dolfinx.fem.Function):
     """A compiled UFL expression at the interpolation points of ``target``'s space."""
-    return dolfinx.fem.Expression(expr, target.function_space.element.interpolation_points())
+    points = target.function_space.element.interpolation_points()
+    return dolfinx.fem.Expression(expr, points, jit_options=JIT_OPTIONS)
 
 
 def form(ufl_form):

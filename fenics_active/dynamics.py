@@ -33,6 +33,12 @@ from fenics_active.problem import ShellProblem
 FLOW_OPTIONS = {"snes_rtol": 1e-8, "snes_stol": 1e-10}
 
 
+def _checkpoint_name(path, comm):
+    import pathlib
+
+    return pathlib.Path(f"{path}.rank{comm.rank}of{comm.size}.npz")
+
+
 class MeshQualityError(RuntimeError):
     """The moving mesh degenerated; x holds the last good state."""
 
@@ -137,6 +143,41 @@ class Flow:
         self.x.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
+
+    def checkpoint(self, path) -> None:
+        """Write the state (positions, last step, multipliers, time, dt) to ``path``: one
+        ``.npz`` per rank, written to a temporary name and renamed, so a crash never leaves
+        a half-written checkpoint. Restart with the same mesh on the same number of ranks."""
+        comm = self.x.function_space.mesh.comm
+        target = _checkpoint_name(path, comm)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        partial = target.with_suffix(".partial.npz")
+        np.savez(
+            partial,
+            x=self.x.x.array,
+            start=self.x_start.x.array,
+            saved=self.problem.solver.save(),
+            time=self.time,
+            steps=self.steps,
+            dt=float(self.dt.value),
+        )
+        partial.replace(target)
+        comm.barrier()
+
+    def restart(self, path) -> None:
+        """Continue from a `checkpoint` written by a run of the same set-up."""
+        comm = self.x.function_space.mesh.comm
+        name = _checkpoint_name(path, comm)
+        if not name.exists():
+            raise FileNotFoundError(f"no checkpoint {name} (written on {comm.size} ranks?)")
+        data = np.load(name)
+        if data["x"].shape != self.x.x.array.shape:
+            raise ValueError(f"checkpoint {name} does not match this mesh and partition")
+        self.x.x.array[:] = data["x"]
+        self.x_start.x.array[:] = data["start"]
+        self.problem.solver.restore(data["saved"])
+        self.time, self.steps = float(data["time"]), int(data["steps"])
+        self.dt.value = float(data["dt"])
 
     @property
     def u(self):

@@ -12,7 +12,7 @@ from fenics_active import compat
 def interpolate(expr, space, name: str) -> dolfinx.fem.Function:
     """Interpolate a UFL expression into ``space`` at its interpolation points."""
     f = dolfinx.fem.Function(space, name=name)
-    f.interpolate(dolfinx.fem.Expression(expr, space.element.interpolation_points()))
+    f.interpolate(compat.expression(expr, f))
     return f
 
 

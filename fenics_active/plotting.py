@@ -13,6 +13,8 @@ import pathlib
 import dolfinx
 import numpy as np
 
+from fenics_active import compat
+
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
 
 
@@ -36,7 +38,7 @@ def _local_grid(position, scalar):
         if isinstance(scalar, dolfinx.fem.Function):
             f.interpolate(scalar)
         else:
-            f.interpolate(dolfinx.fem.Expression(scalar, Q.element.interpolation_points()))
+            f.interpolate(compat.expression(scalar, f))
         values = f.x.array.copy()
     return topology, cell_types[:ncells], np.stack(points, axis=1), values
 

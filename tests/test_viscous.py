@@ -140,3 +140,22 @@ def test_growth_rate_is_independent_of_rank_count(comm):
     here = rate(comm)
     serial = comm.bcast(rate(MPI.COMM_SELF) if comm.rank == 0 else None, root=0)
     assert abs(here - serial) <= 1e-9 * abs(serial)
+
+
+def test_flow_restarts_from_a_checkpoint(comm, tmp_path):
+    path = comm.bcast(str(tmp_path / "ckpt" / "flow"), root=0)
+    straight = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm)
+    for _ in range(4):
+        straight.flow.step()
+    split = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm)
+    for _ in range(2):
+        split.flow.step()
+    split.flow.checkpoint(path)
+    resumed = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm)
+    resumed.flow.restart(path)
+    for _ in range(2):
+        resumed.flow.step()
+    assert resumed.flow.time == pytest.approx(straight.flow.time, rel=1e-14)
+    assert np.allclose(resumed.flow.x.x.array, straight.flow.x.x.array, rtol=0, atol=1e-13)
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        resumed.flow.restart(path + "-missing")
