@@ -61,14 +61,15 @@ def test_gaussian_and_activity_ramp(plate):
         smooth_step(ufl.as_ufl(0.0), -1.0)
 
 
-def test_readme_custom_geometry_example_runs(tmp_path, monkeypatch):
+def test_readme_custom_geometry_example_runs(comm, tmp_path, monkeypatch):
     readme = (pathlib.Path(__file__).parents[1] / "README.md").read_text()
     section = readme.split("## Your own geometry", 1)[1]
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     assert len(code.strip().splitlines()) <= 30
-    monkeypatch.chdir(tmp_path)
+    where = pathlib.Path(comm.bcast(str(tmp_path), root=0))  # one folder for all ranks
+    monkeypatch.chdir(where)
     namespace = {}
     exec(compile(code, "README.md", "exec"), namespace)
     depth = namespace["problem"].evaluate((0, 0, -namespace["R"]))[2]
     assert depth > 1.0  # the patch invaginates (inwards is +z at the south pole)
-    assert (tmp_path / "output/mine/mine.h5").exists()
+    assert (where / "output/mine/mine.h5").exists()
