@@ -3,6 +3,7 @@ finite differences, and refusal on open surfaces."""
 
 import numpy as np
 import pytest
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active.boundary import Pinned
@@ -92,3 +93,17 @@ def test_volume_constraint_needs_closed_surface(comm):
     surface = flat.rectangle(1.0, 1.0, 2, 2, comm=comm)
     with pytest.raises(ConstraintError, match="closed surface"):
         ShellProblem(surface, [HookeanShell.koiter(E, NU, H)], constraints=[EnclosedVolume()])
+
+
+def test_area_multiplier_balances_a_uniform_active_tension(comm):
+    """With the area held, uniform tension T on a sphere is balanced by the multiplier alone:
+    T δA - p δA = 0, so p = T and u = 0 (the same discrete δA on both sides)."""
+    from fenics_active.constraints import TotalArea
+
+    surface = closed.sphere(R0, h=0.5, order=2, comm=comm)
+    laws = [HookeanShell.koiter(E, NU, H), ActiveSurface(delta_mu=T, zeta=1.0)]
+    problem = ShellProblem(surface, laws, boundary=PINS, constraints=[TotalArea()])
+    report = problem.solve()
+    assert report.converged, report.line()
+    assert abs(problem.constraints[0].pressure / T - 1) < 1e-10
+    assert comm.allreduce(np.abs(problem.u.x.array).max(), op=MPI.MAX) < 1e-10
