@@ -2,8 +2,9 @@
 
 A pinched ring in plane strain (a quarter of a cylinder of radius R, symmetry planes at the
 crown and at the equator, a line load P at the crown; Koiter shell, ν = 0.3, second-order
-geometry and displacement) against the exact crown deflection of an inextensible ring,
-δ = (π/4 - 2/π) P R³ / D with D = E t³/(12(1 - ν²)). Bending dominates; a discretisation that
+geometry and displacement) against the exact crown deflection of an inextensible ring
+pinched by P at both poles, δ = ½(π/4 - 2/π) P R³ / D (half the change of the loaded
+diameter) with D = E t³/(12(1 - ν²)). Bending dominates; a discretisation that
 cannot bend without stretching (membrane locking) gives δ/δ_exact ≪ 1 as R/t grows at a
 fixed mesh. Writes ``benchmarks/results/thin_shells.{csv,png}``: ratio against R/t for each
 mesh, with DOFs, SNES iterations and wall time.
@@ -31,18 +32,20 @@ R, E, NU, WIDTH = 1.0, 1.0, 0.3, 0.1
 def crown_deflection(n, slenderness):
     t = R / slenderness
     D = E * t**3 / (12 * (1 - NU**2))
-    P = 1e-6 * D / R**2  # linear regime: δ/R ≈ 1.5e-7
+    P = 1e-5 * D / R**2  # linear regime: δ/R ≈ 7e-7
     surface = cylinder_sector(R, WIDTH, (0.0, np.pi / 2), n, 1, order=2)
     bcs = [Symmetry(flat.LEFT, 0), Symmetry(flat.RIGHT, 2), Symmetry(flat.BOTTOM, 1),
            Symmetry(flat.TOP, 1)]
     # the quarter carries half the load of the crown line (per unit width of the ring)
+    # the residual scales with D ∝ t³: only the relative tolerance can stop Newton
     problem = ShellProblem(surface, [HookeanShell.koiter(E, NU, t)], bcs,
-                           [LineForce(flat.LEFT, (0.0, 0.0, -P / 2))])
+                           [LineForce(flat.LEFT, (0.0, 0.0, -P / 2))], prefix="ring_",
+                           options={"snes_atol": 0.0, "snes_rtol": 1e-10})
     problem.set_load_factor(1.0)
     t0 = time.perf_counter()
     report = problem.solve()
     delta = -problem.evaluate((0.0, WIDTH / 2, R))[2]
-    exact = (np.pi / 4 - 2 / np.pi) * P * R**3 / D
+    exact = 0.5 * (np.pi / 4 - 2 / np.pi) * P * R**3 / D
     return {"cells_quarter": n, "R_over_t": slenderness, "dofs": report.dofs,
             "ranks": report.ranks, "snes_iterations": report.iterations,
             "wall_s": time.perf_counter() - t0, "converged": report.converged,
