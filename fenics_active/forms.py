@@ -38,11 +38,12 @@ def _sum(terms):
     return sum(terms[1:], terms[0]) if terms else None
 
 
-def internal_work_density(state, stresses, v):
-    """t̄^{ij} δg_ij/2 + m̄^i_j δC_i^j + m_n^i ε^j_k δΓ^k_ij/2, per unit deformed area."""
+def internal_work_density(state, stresses, v, membrane=True):
+    """t̄^{ij} δg_ij/2 + m̄^i_j δC_i^j + m_n^i ε^j_k δΓ^k_ij/2, per unit deformed area
+    (without the membrane term t̄^{ij} δg_ij/2 if ``membrane`` is False)."""
     u, cur = state.u, state.cur
     terms = []
-    if stresses.tension is not None:
+    if membrane and stresses.tension is not None:
         terms.append(ufl.inner(stresses.tension, ufl.derivative(cur.g, u, v)) / 2)
     if stresses.moment is not None:
         terms.append(ufl.inner(stresses.moment, ufl.derivative(cur.C_mixed, u, v)))
@@ -53,6 +54,13 @@ def internal_work_density(state, stresses, v):
         rot = ufl.as_vector(eps_mixed[j, k] * dGamma[k, i, j] / 2, i)
         terms.append(ufl.dot(stresses.normal_torque, rot))
     return _sum(terms)
+
+
+def membrane_work_density(state, stresses, v):
+    """t̄^{ij} δg_ij/2 per unit deformed area (None without tension)."""
+    if stresses.tension is None:
+        return None
+    return ufl.inner(stresses.tension, ufl.derivative(state.cur.g, state.u, v)) / 2
 
 
 def _normal_moment(cur, moment, mu, side):

@@ -16,6 +16,14 @@ import ufl
 from fenics_active.geometry import angle_between
 
 
+def _constant(mesh, value):
+    """A load value given as numbers becomes a Constant, so that a new magnitude reuses the
+    compiled form; Constants, Functions and UFL expressions are used as they are."""
+    if isinstance(value, (int, float, tuple, list, np.ndarray)):
+        return dolfinx.fem.Constant(mesh, np.asarray(value, dtype=dolfinx.default_scalar_type))
+    return value
+
+
 @dataclass
 class FollowerPressure:
     """Pressure p pushing along the normal n (outward for a closed surface when p > 0)."""
@@ -23,7 +31,8 @@ class FollowerPressure:
     pressure: float
 
     def work(self, state, v, measures):
-        return self.pressure * ufl.dot(state.cur.n, v) * state.cur.area_ratio * measures.dx
+        p = _constant(state.mesh, self.pressure)
+        return p * ufl.dot(state.cur.n, v) * state.cur.area_ratio * measures.dx
 
 
 @dataclass
@@ -33,7 +42,7 @@ class SurfaceForce:
     force: tuple
 
     def work(self, state, v, measures):
-        return ufl.dot(ufl.as_vector(self.force), v) * measures.dx
+        return ufl.dot(_constant(state.mesh, self.force), v) * measures.dx
 
 
 @dataclass
@@ -44,7 +53,7 @@ class LineForce:
     force: tuple
 
     def work(self, state, v, measures):
-        return ufl.dot(ufl.as_vector(self.force), v) * measures.ds(self.tag)
+        return ufl.dot(_constant(state.mesh, self.force), v) * measures.ds(self.tag)
 
 
 @dataclass
@@ -61,7 +70,8 @@ class LineMoment:
         N = measures.reference_normal
         t = ufl.dot(ufl.grad(state.cur.x), ufl.cross(N, ufl.FacetNormal(state.mesh)))
         phi = angle_between(state.ref.n, state.cur.n, t / ufl.sqrt(ufl.dot(t, t)))
-        return self.moment * ufl.derivative(phi, state.u, v) * measures.ds(self.tag)
+        M = _constant(state.mesh, self.moment)
+        return M * ufl.derivative(phi, state.u, v) * measures.ds(self.tag)
 
 
 @dataclass
@@ -105,4 +115,5 @@ class NormalFriction:
             raise ValueError("normal friction needs a time step: use dynamics.Flow")
         n = state.cur.n
         vn = ufl.dot(state.u, n) / state.dt
-        return -self.xi * vn * ufl.dot(n, v) * state.cur.area_ratio * measures.dx
+        xi = _constant(state.mesh, self.xi)
+        return -xi * vn * ufl.dot(n, v) * state.cur.area_ratio * measures.dx

@@ -18,7 +18,7 @@ import ufl
 from petsc4py import PETSc
 
 from fenics_active import compat, fields, meshes, solvers
-from fenics_active.forms import InteriorPenalty, internal_work_density
+from fenics_active.forms import InteriorPenalty, internal_work_density, membrane_work_density
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import combine
 
@@ -48,6 +48,7 @@ class ShellProblem:
         reference=None,
         rest=None,
         dt=None,
+        membrane_quadrature_degree=None,
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
@@ -64,6 +65,12 @@ class ShellProblem:
         if self.penalty.cell_diameter is None:
             self.penalty.cell_diameter = meshes.cell_diameter(mesh)
         md = {"quadrature_degree": quadrature_degree}
+        self._membrane_md = None
+        if (
+            membrane_quadrature_degree is not None
+            and membrane_quadrature_degree != quadrature_degree
+        ):
+            self._membrane_md = {"quadrature_degree": int(membrane_quadrature_degree)}
         N = meshes.reference_normal(mesh)
         self.measures = Measures(
             ufl.dx(domain=mesh, metadata=md),
@@ -109,9 +116,15 @@ class ShellProblem:
 
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
-        density = internal_work_density(s, st, v)
+        reduced = self._membrane_md is not None
+        density = internal_work_density(s, st, v, membrane=not reduced)
         R = density * s.cur.area_ratio * ms.dx if density is not None else 0
+        membrane = membrane_work_density(s, st, v) if reduced else None
+        if membrane is not None:
+            R += membrane * s.cur.area_ratio * ufl.dx(domain=self.mesh, metadata=self._membrane_md)
         D, D_rate = self.bending_scale(), self.rate_bending_scale()
+        if isinstance(D, (int, float)):  # a Constant: new moduli reuse the compiled form
+            D = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(D)) if D > 0 else None
         dS = ufl.dS(domain=self.mesh, metadata=md)
         R += self.penalty.interior(s, st.moment, v, D, N, dS, D_rate)
         for b in self.boundary:

@@ -4,8 +4,16 @@
 option can be overridden through PETSc's options database under the solver's prefix, for
 example ``-shell_snes_linesearch_type bt`` or ``-shell_ksp_type gmres``.
 `continuation` walks a parameter to its targets, cutting the step back on divergence and
-growing it after easy steps. Every solve reports DOFs, ranks, SNES iterations, residual and
-wall time.
+growing it after easy steps. Every solve reports DOFs, ranks, SNES iterations, residual,
+wall time and the residual history |R_k|.
+
+Convergence is judged relative to the problem, never by an absolute residual: a solve has
+converged when |R_k| ≤ rtol |R_0| (|R_0| is the residual of the load or parameter increment
+at the start of the solve) or when the Newton correction is below stol of the unknowns
+(PETSc's tests; ``snes_atol`` is the smallest normal double, so only an exactly zero
+residual passes it). An absolute tolerance of 1e-12 let thin shells, whose stiffness and
+loads scale as t³, "converge" at u = 0 without a single Newton step. A solve that takes no
+Newton step says so (``moved=False``, and its report line).
 """
 
 from __future__ import annotations
@@ -24,8 +32,11 @@ from fenics_active import compat
 DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "basic",
-    "snes_rtol": 1e-10,
-    "snes_atol": 1e-12,
+    # relative only: 1e-9 of the initial residual lies above the round-off floor of stiff
+    # shells (~1e-10 |R_0| measured on the roll-up), where rtol 1e-10 wasted an iteration
+    "snes_rtol": 1e-9,
+    # no absolute test: only an exactly zero residual passes (the smallest normal double)
+    "snes_atol": 2.2250738585072014e-308,
     "snes_max_it": 25,
     "ksp_type": "preonly",
     "pc_type": "lu",
@@ -42,13 +53,34 @@ class SolveReport:
     dofs: int
     ranks: int
     reason: int
+    history: tuple = ()  # |R_0|, |R_1|, ... of the SNES iterations
+    moved: bool = True  # False: the initial state was already a solution, no step taken
 
     def line(self) -> str:
-        state = "converged" if self.converged else f"DIVERGED (reason {self.reason})"
+        state = "converged" if self.converged else f"DIVERGED ({_reason_name(self.reason)})"
+        if not self.moved:
+            state = "did not move: no Newton step (the initial residual is exactly zero)"
+        start = f" from |R0| = {self.history[0]:.2e}" if self.history else ""
         return (
-            f"{state} in {self.iterations} SNES iterations, |R| = {self.residual:.3e}, "
+            f"{state} in {self.iterations} SNES iterations, |R| = {self.residual:.3e}{start}, "
             f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"
         )
+
+    def tail(self) -> str:
+        """|R_k| and the ratios |R_k+1|/|R_k|^2 (bounded in Newton's quadratic tail)."""
+        h = self.history
+        ratios = [h[k + 1] / h[k] ** 2 if h[k] > 0 else float("nan") for k in range(len(h) - 1)]
+        return (
+            "|R_k|: "
+            + " ".join(f"{r:.2e}" for r in h)
+            + "\n|R_k+1|/|R_k|^2: "
+            + " ".join(f"{r:.2e}" for r in ratios)
+        )
+
+
+def _reason_name(reason: int) -> str:
+    names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if isinstance(v, int)}
+    return f"{names.get(reason, 'reason')} {reason}"
 
 
 class NewtonSolver:
@@ -76,16 +108,41 @@ class NewtonSolver:
         self.snes.setFunction(self._residual, self.b)
         self.snes.setJacobian(self._jacobian, self.A)
         self.snes.setFromOptions()
+        self._watch_residuals()
         self.x = self.b.duplicate()
 
+    def _watch_residuals(self):
+        self._history = []
+        self.scale = None  # |R| that rtol refers to (None: |R_0|); see `Continuation`
+        self.snes.setMonitor(lambda snes, it, fnorm: self._history.append(float(fnorm)))
+        self.snes.setConvergenceTest(self._converged)
+
+    def _converged(self, snes, it, norms):
+        """PETSc's tests, with rtol relative to ``scale`` when it is set: a predictor that
+        lands far from the solution inflates |R_0|, and rtol |R_0| then stopped the roll-up
+        before Newton's quadratic tail (|R| 1e-5 against a floor of 3e-9)."""
+        xnorm, step, fnorm = norms
+        rtol, atol, stol, max_it = snes.getTolerances()
+        reason = PETSc.SNES.ConvergedReason
+        if it == 0:
+            self._r0 = fnorm
+        if not np.isfinite(fnorm):
+            return reason.DIVERGED_FNORM_NAN
+        if fnorm < atol:
+            return reason.CONVERGED_FNORM_ABS
+        if it > 0 and fnorm <= rtol * (self.scale or self._r0):
+            return reason.CONVERGED_FNORM_RELATIVE
+        if it > 0 and step <= stol * xnorm:
+            return reason.CONVERGED_SNORM_RELATIVE
+        if it >= max_it:
+            return reason.DIVERGED_MAX_IT
+        return reason.CONVERGED_ITERATING
+
     def _set_options(self, options):
-        """Defaults under the prefix, without overriding what the user set already, either
-        in the options database or on the command line (``-PREFIXkey value``)."""
-        db = PETSc.Options()
-        _insert_command_line(db, self.prefix)
-        for key, value in options.items():
-            if not db.hasName(self.prefix + key):
-                db[self.prefix + key] = value
+        """The defaults merged with ``options``, under the prefix; the command line
+        (``-PREFIXkey value``) wins over both. Every solver sets all of its options, so one
+        problem's options never leak into the next problem with the same prefix."""
+        _apply_options(self.prefix, options)
 
     def _update(self, x):
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -132,18 +189,22 @@ class NewtonSolver:
 
     def solve(self) -> SolveReport:
         t0 = time.perf_counter()
+        self._history.clear()
         x = self._unknowns()
         self.snes.solve(None, x)
         self._take(x)
         reason = self.snes.getConvergedReason()
+        iterations = self.snes.getIterationNumber()
         return SolveReport(
             converged=reason > 0,
-            iterations=self.snes.getIterationNumber(),
+            iterations=iterations,
             residual=self.snes.getFunctionNorm(),
             wall_s=time.perf_counter() - t0,
             dofs=self.dofs,
             ranks=self.ranks,
             reason=reason,
+            history=tuple(self._history),
+            moved=iterations > 0,
         )
 
 
@@ -200,28 +261,18 @@ class ConstrainedNewtonSolver(NewtonSolver):
         self.snes.setFunction(self._bordered_residual, self.Fbig)
         self.snes.setJacobian(self._bordered_jacobian, shell, shell)
         self.snes.setFromOptions()
+        self._watch_residuals()
         ksp = self.snes.getKSP()
         ksp.setType("preonly")
         ksp.getPC().setType("python")
         ksp.getPC().setPythonContext(_BorderedInverse(self))
 
     def _inner_options(self, prefix, options):
-        db = PETSc.Options()
-        _insert_command_line(db, prefix)
-        outer = {
-            k: v for k, v in {**DEFAULT_OPTIONS, **(options or {})}.items() if k.startswith("snes")
-        }
-        inner = {
-            k: v
-            for k, v in {**DEFAULT_OPTIONS, **(options or {})}.items()
-            if not k.startswith("snes")
-        }
-        for key, value in outer.items():
-            if not db.hasName(prefix + key):
-                db[prefix + key] = value
-        for key, value in inner.items():
-            if not db.hasName(prefix + "inner_" + key):
-                db[prefix + "inner_" + key] = value
+        merged = {**DEFAULT_OPTIONS, **(options or {})}
+        _apply_options(prefix, {k: v for k, v in merged.items() if k.startswith("snes")})
+        _apply_options(
+            prefix + "inner_", {k: v for k, v in merged.items() if not k.startswith("snes")}
+        )
 
     def _set_options(self, options):  # the options were set by _inner_options
         pass
@@ -341,12 +392,13 @@ class _BorderedInverse:
             z.array[s.n_owned :] = dp
 
 
-def _insert_command_line(db, prefix: str) -> None:
-    """Copy ``-PREFIX...`` arguments of sys.argv into PETSc's options database.
-
-    petsc4py is initialised by DOLFINx before a script can pass sys.argv to it, so command
-    line options would otherwise be ignored.
-    """
+def _apply_options(prefix: str, options: dict) -> None:
+    """``options`` into PETSc's options database under ``prefix``, then the command line's
+    ``-PREFIX...`` arguments over them (petsc4py is initialised by DOLFINx before a script
+    can pass sys.argv to it, so command line options would otherwise be ignored)."""
+    db = PETSc.Options()
+    for key, value in options.items():
+        db[prefix + key] = value
     args = sys.argv[1:]
     for i, arg in enumerate(args):
         if arg.startswith("-" + prefix):
@@ -398,10 +450,13 @@ class Continuation:
             while lam < target - 1e-14 * max(1.0, abs(target)):
                 trial = min(lam + step, target)
                 saved = solver.save()
+                self.set_parameter(trial)
+                # rtol refers to the residual of the increment itself, before the predictor
+                solver.scale = solver.residual_norm() if self.control.predictor else None
                 if self.control.predictor and prev is not None:
                     solver.restore(saved + (trial - lam) / (lam - prev[0]) * (saved - prev[1]))
-                self.set_parameter(trial)
                 report = self.solver.solve()
+                solver.scale = None
                 self._say(trial, report)
                 if report.converged:
                     prev = (lam, saved)
@@ -425,6 +480,7 @@ class Continuation:
     def _say(self, value, report):
         if self.log is not None:
             self.log(f"  parameter {value:.6g}: {report.line()}")
+            self.log("    " + report.tail().replace("\n", "\n    "))
 
 
 def total_iterations(history) -> int:

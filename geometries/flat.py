@@ -23,8 +23,14 @@ def rectangle(
     """[0, length] × [0, width] in z = 0 with ``nx × ny`` divisions.
 
     Edges are tagged `LEFT` (x = 0), `RIGHT` (x = length), `BOTTOM` (y = 0), `TOP`
-    (y = width), the face `FACE`. ``structured`` gives a transfinite (right-triangle) mesh,
+    (y = width), the face `FACE`. ``structured`` gives a transfinite (right-triangle) mesh
+    whose diagonals alternate, so that the mesh is mirror-symmetric about both mid-lines;
     otherwise a frontal Delaunay mesh of size length/nx. Normals point to +z.
+
+    Why alternate: with every diagonal in one direction, a planar deformation couples into
+    the soft twisting modes of a long strip, and the end-moment roll-up (nx = 24) left the
+    plane at 81 % of the moment and Newton diverged there; with alternating diagonals it
+    rolls up to the closed circle (tests/test_solvers.py).
 
     ``mapping(x, y) -> (X, Y, Z)`` (vectorised), if given, moves every node, including the
     edge nodes of second-order meshes, so curved surfaces that are images of a rectangle
@@ -52,7 +58,7 @@ def rectangle(
             if structured:
                 for tag, curve in edges.items():
                     geo.mesh.setTransfiniteCurve(curve, (nx if tag in (BOTTOM, TOP) else ny) + 1)
-                geo.mesh.setTransfiniteSurface(face)
+                geo.mesh.setTransfiniteSurface(face, "Alternate")
             geo.synchronize()
             for tag, curve in edges.items():
                 _gmsh.physical_group(1, [curve], tag, _NAMES[tag])

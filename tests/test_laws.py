@@ -119,3 +119,26 @@ def test_only_given_terms_enter(comm):
 def test_bad_coefficients_are_refused(make, message):
     with pytest.raises((CoefficientError, TypeError), match=message):
         make()
+
+
+def test_bending_scale_keeps_moduli_given_as_constants(comm):
+    """The edge penalty's D = F1 + F2 used to be 0 when a modulus was a Constant."""
+    mesh = sphere(radius=1.0, h=0.5, order=1, comm=comm).mesh
+    F1 = dolfinx.fem.Constant(mesh, 0.3)
+    law = HookeanShell(E1=1.0, F1=F1, F2=0.1)
+    D = law.bending_scale()
+    area = comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(1.0 * ufl.dx(mesh))))
+    integral = comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(D * ufl.dx(mesh))))
+    assert np.isclose(integral, 0.4 * area, rtol=1e-12)
+
+
+def test_inadmissible_moduli_given_as_constants_are_refused(comm):
+    mesh = sphere(radius=1.0, h=0.5, order=1, comm=comm).mesh
+    with pytest.raises(CoefficientError, match="F1 > 0"):
+        HookeanShell(F1=dolfinx.fem.Constant(mesh, -0.3))
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", 1))
+    E1 = dolfinx.fem.Function(V)
+    E1.x.array[:] = 1.0
+    E1.x.array[0] = -1.0 if comm.rank == 0 else 1.0
+    with pytest.raises(CoefficientError, match="membrane"):
+        HookeanShell(E1=E1)

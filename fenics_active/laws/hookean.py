@@ -23,9 +23,25 @@ reference area, a Saint Venant–Kirchhoff membrane with a Koiter bending energy
 
 from __future__ import annotations
 
+import dolfinx
+import numpy as np
 import ufl
+from mpi4py import MPI
 
 from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
+
+
+def _smallest(value):
+    """The smallest value a modulus takes (None for a UFL expression)."""
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, dolfinx.fem.Constant):
+        return float(np.min(value.value))
+    if isinstance(value, dolfinx.fem.Function):
+        local = np.min(value.x.array) if value.x.array.size else np.inf
+        return float(value.function_space.mesh.comm.allreduce(local, op=MPI.MIN))
+    return None
+
 
 _NAMES = ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2", "H1")
 
@@ -67,7 +83,10 @@ class HookeanShell:
         )
 
     def _check_admissible(self):
-        m = {k: v for k, v in self.moduli.items() if isinstance(v, (int, float))}
+        """Positive energy for moduli given as numbers, Constants or Functions (a Function by
+        its smallest dof value over all ranks, a sufficient check); UFL expressions are
+        taken as given."""
+        m = {k: v for k, v in ((k, _smallest(v)) for k, v in self.moduli.items()) if v is not None}
         get = lambda k: m.get(k, 0.0)  # noqa: E731
         for shear, bulk, what in (("E1", "E2", "membrane"), ("F1", "F2", "bending")):
             given = shear in m or bulk in m
@@ -79,10 +98,11 @@ class HookeanShell:
         if get("H1") < 0:
             raise CoefficientError(f"H1 must be non-negative, got {get('H1')}")
 
-    def bending_scale(self) -> float:
+    def bending_scale(self):
+        """F1 + F2: a number, or a UFL expression when a modulus is a Constant or Function
+        (the edge penalty must not vanish then)."""
         m = self.moduli
-        f = m.get("F1", 0.0) + m.get("F2", 0.0)
-        return float(f) if isinstance(f, (int, float)) else 0.0
+        return m.get("F1", 0.0) + m.get("F2", 0.0)
 
     def stresses(self, state) -> Stresses:
         mod = {k: as_ufl(v, state.mesh) for k, v in self.moduli.items()}

@@ -256,3 +256,67 @@ def scordelis_lo(level: str):
     n, tol = (24, 1e-2) if level == "full" else (12, 3e-2)
     w, stats = scordelis_displacement(n)
     return [record("scordelis-lo", "-u_z at mid free edge (linear)", w, 0.3024, tol, stats)]
+
+
+RING = {"R": 1.0, "E": 1.0, "nu": 0.3}
+
+
+def ring_exact(slenderness: float, P: float) -> float:
+    """Crown deflection of a ring (plane strain) pinched by two opposite line loads P.
+
+    Castigliano on the quarter ring (derivation: docs/derivations/pinched_ring.py), with the
+    crown moment M0 = P R/π fixed by the zero rotation at the side:
+        w = P R³/D (π/8 − 1/π) + π P R/(8 A),
+    D = E t³/(12(1−ν²)), A = E t/(1−ν²): Koiter's plane-strain moduli, so the reference holds
+    for the Koiter ring at every R/t (bending and stretching; shear-free).
+    """
+    R, E, nu = RING["R"], RING["E"], RING["nu"]
+    t = R / slenderness
+    D, A = E * t**3 / (12 * (1 - nu**2)), E * t / (1 - nu**2)
+    return P * R**3 / D * (np.pi / 8 - 1 / np.pi) + np.pi * P * R / (8 * A)
+
+
+def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
+    """The quarter ring of R/t = ``slenderness`` on ``n`` cells: (w, exact w, SolveReport).
+
+    A cylinder sector 0 ≤ φ ≤ π/2 one cell long (plane strain: u_y = 0 and n·e_y = 0 on both
+    arcs), symmetry planes x = 0 at the crown and z = 0 at the side; the crown line carries
+    half the ring's load P = 1e-4 D/R² (deflection ~ 1e-5 R: the linear regime). The load
+    scales with t³, so the residual of a thin ring is tiny in absolute terms.
+    """
+    R, E, nu = RING["R"], RING["E"], RING["nu"]
+    t = R / slenderness
+    P = 1e-4 * E * t**3 / (12 * (1 - nu**2)) / R**2
+    b = R * np.pi / 2 / n  # square cells
+    surface = cylinder_sector(R, b, (0.0, np.pi / 2), n, 1, order=2)
+    planes = [Symmetry(flat.LEFT, 0), Symmetry(flat.RIGHT, 2)]
+    plane_strain = [Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(E, nu, t)],
+        boundary=planes + plane_strain,
+        loads=[LineForce(flat.LEFT, (0.0, 0.0, -P / 2))],
+        degree=degree,
+        quadrature_degree=2 * degree,
+        **method,
+    )
+    problem.set_load_factor(1.0)
+    report = problem.solve()
+    w = -problem.evaluate((0.0, b / 2, R))[2]
+    return w, ring_exact(slenderness, P), report
+
+
+@register("thin-ring")
+def thin_ring(level: str):
+    """Pinched ring over R/t = 10 … 10⁴ on a fixed mesh: the locking map of the default
+    method (P2 C0-IP). Not in CTest's validate list: P2 C0-IP locks (see the README)."""
+    n = 16 if level == "full" else 8
+    out = []
+    for slenderness in (10, 100, 1000, 10000):
+        stats = RunStats()
+        w, exact, report = pinched_ring(slenderness, n)
+        stats.dofs, stats.iterations = report.dofs, report.iterations
+        stats.stop()
+        quantity = f"crown w, R/t = {slenderness:g}"
+        out.append(record("thin-ring", quantity, w, exact, 1e-3, stats))
+    return out

@@ -1,0 +1,128 @@
+"""Locking and thin-limit map: the pinched ring (plane strain) over R/t = 10 … 10⁴.
+
+For every method (C0 interior penalty with full or reduced membrane quadrature), degree and
+mesh of the plan, the crown deflection of `validation.elastic.pinched_ring` against its
+exact value (Castigliano, docs/derivations/pinched_ring.py). Writes
+``benchmarks/results/locking.csv`` (method, degree, cells, R/t, dofs, ranks, SNES
+iterations, wall time, error, machine load) and ``locking.png`` (error against R/t, one
+panel per degree, and error against dofs at the thinnest ring). The load scales with t³,
+so the deflection is ~1e-5 R at every R/t: the sweep tests the method, not the solver.
+
+    .venv/bin/python benchmarks/locking.py [--quick]
+"""
+
+import argparse
+import os
+import pathlib
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import io, solvers
+from fenics_active.validation import elastic
+
+OUT = pathlib.Path(__file__).parent / "results"
+SLENDERNESS = (10, 100, 1000, 10000)
+METHODS = {  # name: (ShellProblem keywords as a function of the degree)
+    "c0ip": lambda p: {},
+    "c0ip-reduced-membrane": lambda p: {"membrane_quadrature_degree": 2 * p - 2},
+}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true")
+    args, _ = parser.parse_known_args()
+    comm = MPI.COMM_WORLD
+    say = solvers.root_print(comm)
+    plan = {2: (8, 16, 32), 3: (8, 16), 4: (8,)} if not args.quick else {2: (8,)}
+    rows = []
+    for method, keywords in METHODS.items():
+        for degree, meshes in plan.items():
+            for n in meshes:
+                for slender in SLENDERNESS:
+                    t0 = time.perf_counter()
+                    w, exact, report = elastic.pinched_ring(slender, n, degree, **keywords(degree))
+                    row = {
+                        "method": method,
+                        "degree": degree,
+                        "cells": n,
+                        "slenderness": slender,
+                        "dofs": report.dofs,
+                        "ranks": comm.size,
+                        "snes_iterations": report.iterations,
+                        "wall_s": time.perf_counter() - t0,
+                        "w_over_exact": w / exact,
+                        "error": abs(w - exact) / exact,
+                        "load_1min": os.getloadavg()[0],
+                    }
+                    say(
+                        "  ".join(
+                            f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                            for k, v in row.items()
+                        )
+                    )
+                    rows.append(row)
+    io.write_csv(OUT / "locking.csv", rows, comm)
+    if comm.rank == 0:
+        plot(rows)
+
+
+def plot(rows):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    degrees = sorted({r["degree"] for r in rows})
+    fig, axes = plt.subplots(1, len(degrees) + 1, figsize=(5 * (len(degrees) + 1), 4))
+    styles = {"c0ip": "-", "c0ip-reduced-membrane": "--"}
+    for ax, p in zip(axes, degrees, strict=False):
+        for method in METHODS:
+            for n in sorted({r["cells"] for r in rows if r["degree"] == p}):
+                sel = [r for r in rows if (r["method"], r["degree"], r["cells"]) == (method, p, n)]
+                ax.loglog(
+                    [r["slenderness"] for r in sel],
+                    [r["error"] for r in sel],
+                    "o" + styles[method],
+                    label=f"{method}, {n} cells",
+                )
+        ax.axhline(1e-3, color="k", lw=0.8, ls=":")
+        ax.set_title(f"P{p}: crown deflection error")
+        ax.set_xlabel("R/t")
+        ax.set_ylabel("|w − w_exact| / w_exact")
+    ax = axes[-1]
+    thin = max(SLENDERNESS)
+    for method in METHODS:
+        for p in degrees:
+            sel = sorted(
+                (
+                    r
+                    for r in rows
+                    if (r["method"], r["degree"], r["slenderness"]) == (method, p, thin)
+                ),
+                key=lambda r: r["dofs"],
+            )
+            ax.loglog(
+                [r["dofs"] for r in sel],
+                [r["error"] for r in sel],
+                "o" + styles[method],
+                label=f"{method}, P{p}",
+            )
+    ax.set_title(f"R/t = {thin:g}: error against dofs")
+    ax.set_xlabel("dofs")
+    for a in axes:
+        a.grid(True, which="both", alpha=0.3)
+        a.legend(fontsize=7)
+    load = np.mean([r["load_1min"] for r in rows])
+    fig.suptitle(
+        f"Pinched ring, plane strain: where each method locks "
+        f"({rows[0]['ranks']} rank(s), mean load {load:.1f} on {os.cpu_count()} cores)"
+    )
+    fig.tight_layout()
+    fig.savefig(OUT / "locking.png", dpi=120)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,89 @@
+"""Newton as it should be: relative convergence, a quadratic tail, options that do not leak
+between problems, and a solve that did not move saying so."""
+
+import numpy as np
+import pytest
+
+from fenics_active import solvers
+from fenics_active.boundary import Clamped
+from fenics_active.laws import HookeanShell
+from fenics_active.loads import LineForce, LineMoment
+from fenics_active.problem import ShellProblem
+from fenics_active.validation import elastic
+from geometries import flat
+
+
+def _superlinear_finish(history):
+    """One of the last three Newton iterations cut the residual by 1e3 or more: the
+    quadratic tail (a linearly converging iteration cuts it by a fixed factor, 0.1–0.9
+    here; the very last one may sit at the round-off floor, ~3e-9 on the roll-up)."""
+    h = np.asarray(history[-4:])
+    return len(h) >= 2 and np.min(h[1:] / h[:-1]) <= 1e-3
+
+
+def test_rollup_on_24_cells_closes_the_circle_with_a_quadratic_tail(comm):
+    """The 24-cell strip used to leave the plane at 81 % of the moment (one-way diagonals
+    coupled the roll-up to twisting); on the mirror-symmetric mesh it rolls up to m = 1."""
+    L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
+    M_max = 2 * np.pi * (E * t**3 / 12) / L
+    problem = elastic._cantilever(L, b, t, E, 24, LineMoment(flat.RIGHT, -M_max))
+    # four load steps, as NGSolve's HHJ needs for the same roll-up (79 Newton iterations)
+    control = solvers.StepControl(initial=0.25, maximum=0.25, predictor=False)
+    history = problem.continuation(control=control).run([1.0])
+    assert len(history) == 4  # no cut-back
+    assert solvers.total_iterations(history) <= 90  # measured 84
+    assert history[-1].parameter == pytest.approx(1.0)
+    assert all(_superlinear_finish(h.report.history) for h in history)
+    tip = problem.evaluate((L, b / 2, 0.0))
+    # 24 P2 cells: 3.8e-2 L from the closed circle (96 cells: 6.6e-4 L, validation)
+    assert np.abs(tip - elastic.rollup_exact(1.0)).max() / L < 5e-2
+    assert abs(tip[1]) < 1e-8 * L  # it stayed in its plane
+
+
+def test_explicit_options_do_not_leak_into_the_next_problem(comm):
+    surface = flat.rectangle(2.0, 1.0, 2, 1, comm=comm)
+    law = [HookeanShell.koiter(1.0, 0.0, 0.1)]
+    load = [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))]
+    linear = ShellProblem(
+        surface, law, [Clamped(flat.LEFT)], load, prefix="leak_", options={"snes_type": "ksponly"}
+    )
+    assert linear.solver.snes.getType() == "ksponly"
+    nonlinear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, prefix="leak_")
+    assert nonlinear.solver.snes.getType() == "newtonls"
+    assert nonlinear.solver.snes.getTolerances()[1] < 1e-300  # no absolute test
+
+
+def test_a_solve_that_does_not_move_says_so(comm):
+    surface = flat.rectangle(2.0, 1.0, 2, 1, comm=comm)
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(1.0, 0.0, 0.1)],
+        [Clamped(flat.LEFT)],
+        [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))],
+    )
+    problem.set_load_factor(0.0)  # u = 0 is the exact solution
+    report = problem.solve()
+    assert report.converged and not report.moved
+    assert "did not move" in report.line()
+    problem.set_load_factor(1.0)
+    report = problem.solve()
+    assert report.converged and report.moved and report.iterations >= 1
+
+
+def test_thin_ring_is_solved_not_stopped_at_zero(comm):
+    """R/t = 1e4 with a load ∝ t³: |R_0| ~ 1e-19 lies far below the old absolute tolerance
+    1e-12, which stopped SNES at u = 0. Judged relatively, Newton solves it. The answer is
+    not the reference: P2 C0-IP membrane-locks at this slenderness (w = 0.17 of the exact
+    crown deflection on 16 cells; benchmarks/results/locking.csv), shown here too."""
+    w, exact, report = elastic.pinched_ring(1e4, 16)
+    assert report.history[0] < 1e-12
+    assert report.converged and report.moved
+    # the round-off floor of the membrane terms (~1e-20 here) lies at 2e-2 |R_0|: Newton
+    # stops on its relative step (stol), after the quadratic drop 6e-18 -> 8e-21
+    assert report.residual < 0.05 * report.history[0]
+    assert 0.1 < w / exact < 0.3  # locked: a locking-free method must move this to 1
+
+
+def test_thick_ring_matches_the_exact_crown_deflection(comm):
+    w, exact, _ = elastic.pinched_ring(10, 16)
+    assert abs(w - exact) / exact < 5e-3  # measured 4.5e-3 (P2, 16 cells)
