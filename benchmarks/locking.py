@@ -1,4 +1,5 @@
-"""Locking and thin-limit map: the pinched ring (plane strain) over R/t = 10 … 10⁴.
+"""Locking and thin-limit map: the pinched ring (plane strain) over R/t = 10 … 10⁴, and the
+pinched cylinder with rigid diaphragms (R/t = 100) against dofs.
 
 For every method (C0 interior penalty with full or reduced membrane quadrature), degree and
 mesh of the plan, the crown deflection of `validation.elastic.pinched_ring` against its
@@ -7,6 +8,8 @@ exact value (Castigliano, docs/derivations/pinched_ring.py). Writes
 iterations, wall time, error, machine load) and ``locking.png`` (error against R/t, one
 panel per degree, and error against dofs at the thinnest ring). The load scales with t³,
 so the deflection is ~1e-5 R at every R/t: the sweep tests the method, not the solver.
+The pinched cylinder (published 1.8248e-5) adds a doubly curved, bending-dominated case on
+n × n cells per octant (rows with case "pinched-cylinder").
 
     .venv/bin/python benchmarks/locking.py [--quick]
 """
@@ -45,6 +48,7 @@ def main():
                     t0 = time.perf_counter()
                     w, exact, report = elastic.pinched_ring(slender, n, degree, **keywords(degree))
                     row = {
+                        "case": "thin-ring",
                         "method": method,
                         "degree": degree,
                         "cells": n,
@@ -64,6 +68,29 @@ def main():
                         )
                     )
                     rows.append(row)
+    cylinder = {2: (8, 16, 32, 48), 3: (8, 16, 24)} if not args.quick else {3: (16,)}
+    for degree, meshes in cylinder.items():
+        for n in meshes:
+            t0 = time.perf_counter()
+            w, stats = elastic.pinched_cylinder_deflection(n, degree)
+            ref = elastic.PINCHED_CYLINDER["w"]
+            rows.append(
+                {
+                    "case": "pinched-cylinder",
+                    "method": "c0ip",
+                    "degree": degree,
+                    "cells": n,
+                    "slenderness": 100,
+                    "dofs": stats.dofs,
+                    "ranks": comm.size,
+                    "snes_iterations": stats.iterations,
+                    "wall_s": time.perf_counter() - t0,
+                    "w_over_exact": w / ref,
+                    "error": abs(w - ref) / ref,
+                    "load_1min": os.getloadavg()[0],
+                }
+            )
+            say(f"pinched-cylinder P{degree} n={n}: w/ref = {w / ref:.4f}, dofs {stats.dofs}")
     io.write_csv(OUT / "locking.csv", rows, comm)
     if comm.rank == 0:
         plot(rows)
@@ -75,8 +102,10 @@ def plot(rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    cylinder = [r for r in rows if r["case"] == "pinched-cylinder"]
+    rows = [r for r in rows if r["case"] == "thin-ring"]
     degrees = sorted({r["degree"] for r in rows})
-    fig, axes = plt.subplots(1, len(degrees) + 1, figsize=(5 * (len(degrees) + 1), 4))
+    fig, axes = plt.subplots(1, len(degrees) + 2, figsize=(4.5 * (len(degrees) + 2), 4))
     styles = {"c0ip": "-", "c0ip-reduced-membrane": "--"}
     for ax, p in zip(axes, degrees, strict=False):
         for method in METHODS:
@@ -93,6 +122,13 @@ def plot(rows):
         ax.set_xlabel("R/t")
         ax.set_ylabel("|w − w_exact| / w_exact")
     ax = axes[-1]
+    for p in sorted({r["degree"] for r in cylinder}):
+        sel = sorted((r for r in cylinder if r["degree"] == p), key=lambda r: r["dofs"])
+        ax.loglog([r["dofs"] for r in sel], [r["error"] for r in sel], "o-", label=f"c0ip, P{p}")
+    ax.axhline(1e-2, color="k", lw=0.8, ls=":")
+    ax.set_title("pinched cylinder (R/t = 100): error against dofs")
+    ax.set_xlabel("dofs")
+    ax = axes[-2]
     thin = max(SLENDERNESS)
     for method in METHODS:
         for p in degrees:
@@ -113,6 +149,7 @@ def plot(rows):
     ax.set_title(f"R/t = {thin:g}: error against dofs")
     ax.set_xlabel("dofs")
     for a in axes:
+        a.set_ylabel("relative error")
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=7)
     load = np.mean([r["load_1min"] for r in rows])

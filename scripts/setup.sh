@@ -43,7 +43,12 @@ debian_mirror() {  # the machine's own Debian mirror, for the trixie deb-src ent
     local uri
     uri=$(grep -rhoE '^(URIs:|deb)[[:space:]]+[^[:space:]]+' /etc/apt/sources.list /etc/apt/sources.list.d/*.sources /etc/apt/sources.list.d/*.list 2>/dev/null \
           | awk '{print $2}' | grep -v security | grep -E '/debian/?$' | head -n 1 || true)
-    echo "${uri:-http://deb.debian.org/debian}"
+    if [ -z "$uri" ]; then  # no host name is written into the project: the machine names it
+        echo "setup: no Debian mirror in /etc/apt/sources.list or /etc/apt/sources.list.d;" >&2
+        echo "       add this machine's Debian mirror there (a deb or URIs: line) and rerun" >&2
+        exit 1
+    fi
+    echo "$uri"
 }
 
 # ---------------------------------------------------------------------------------------
@@ -71,7 +76,8 @@ else
         step "DOLFINx $DOLFINX_VERSION in $PREFIX (present)"
     else
         step "build DOLFINx $DOLFINX_VERSION into $PREFIX (several minutes, once per machine)"
-        "$ROOT/scripts/build_dolfinx_debian12.sh" "$PREFIX" "$DOLFINX_VERSION" "$(debian_mirror)"
+        MIRROR=$(debian_mirror)  # an assignment, so that set -e stops on a missing mirror
+        "$ROOT/scripts/build_dolfinx_debian12.sh" "$PREFIX" "$DOLFINX_VERSION" "$MIRROR"
     fi
 fi
 

@@ -8,7 +8,7 @@ import ufl
 from fenics_active import solvers
 from fenics_active.boundary import Clamped, SimplySupported, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
-from fenics_active.loads import LineForce, LineMoment, SurfaceForce
+from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce
 from fenics_active.problem import ShellProblem
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
@@ -308,15 +308,62 @@ def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
 
 @register("thin-ring")
 def thin_ring(level: str):
-    """Pinched ring over R/t = 10 … 10⁴ on a fixed mesh: the locking map of the default
-    method (P2 C0-IP). Not in CTest's validate list: P2 C0-IP locks (see the README)."""
-    n = 16 if level == "full" else 8
+    """Pinched ring over R/t = 10 … 10⁴ on a fixed mesh of P4 C0-IP cells, which do not
+    lock (benchmarks/locking.py: P2 finds 0.17–0.21 of the answer at R/t = 10⁴, P3 on 16
+    cells is within 3.9e-3, P4 on 8 cells within 8.3e-4). At R/t = 10 the Koiter shell
+    measures bending by the mixed curvature C_i^j, the ring theory of the reference by
+    C_ij; the two differ by a membrane-strain term of relative size ~π t²/(24 R²), 1.3e-3
+    here, which is the 8e-4 left at R/t = 10 on every mesh and degree."""
+    degree, n, tol = (4, 8, 1e-3) if level == "full" else (3, 8, 2e-2)
     out = []
     for slenderness in (10, 100, 1000, 10000):
         stats = RunStats()
-        w, exact, report = pinched_ring(slenderness, n)
+        w, exact, report = pinched_ring(slenderness, n, degree)
         stats.dofs, stats.iterations = report.dofs, report.iterations
         stats.stop()
-        quantity = f"crown w, R/t = {slenderness:g}"
-        out.append(record("thin-ring", quantity, w, exact, 1e-3, stats))
+        quantity = f"crown w, R/t = {slenderness:g} (P{degree})"
+        out.append(record("thin-ring", quantity, w, exact, tol, stats))
     return out
+
+
+PINCHED_CYLINDER = {"R": 300.0, "L": 600.0, "t": 3.0, "E": 3.0e6, "nu": 0.3, "w": 1.8248e-5}
+
+
+def pinched_cylinder_deflection(n: int, degree: int = 3):
+    """Linear pinched cylinder with rigid end diaphragms (MacNeal & Harder 1985; Belytschko
+    et al. 1985): two opposite unit loads at mid-length. One octant, n × n cells of degree
+    ``degree`` on second-order geometry; symmetry planes x = 0, z = 0 and y = 0, the
+    diaphragm at y = L/2 holds u_x = u_z = 0. Returns (radial deflection under the load,
+    RunStats)."""
+    c = PINCHED_CYLINDER
+    stats = RunStats()
+    surface = cylinder_sector(c["R"], c["L"] / 2, (0.0, np.pi / 2), n, n, order=2)
+    boundary = [
+        Symmetry(flat.LEFT, 0),
+        Symmetry(flat.RIGHT, 2),
+        Symmetry(flat.BOTTOM, 1),
+        SimplySupported(flat.TOP, components=(0, 2)),
+    ]
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
+        boundary=boundary,
+        loads=[PointForce((0.0, 0.0, c["R"]), (0.0, 0.0, -0.25))],  # a quarter of P = 1
+        degree=degree,
+        quadrature_degree=2 * degree,
+        prefix="linear_",
+        options=LINEAR,
+    )
+    _solve(problem, [1.0], solvers.StepControl(initial=1.0, predictor=False), stats)
+    w = -problem.evaluate((0.0, 0.0, c["R"]))[2]
+    return w, stats.stop()
+
+
+@register("pinched-cylinder")
+def pinched_cylinder(level: str):
+    """The pinched cylinder of issue 9 (R/t = 100), P3 C0-IP: 0.59 % on 16 × 16 cells per
+    octant, 0.09 % on 24 × 24 (P2 locks on this case: benchmarks/locking.py)."""
+    n, tol = (16, 1e-2) if level == "full" else (12, 3e-2)
+    w, stats = pinched_cylinder_deflection(n)
+    ref = PINCHED_CYLINDER["w"]
+    return [record("pinched-cylinder", "radial deflection under the load (P3)", w, ref, tol, stats)]
