@@ -48,10 +48,13 @@ def rollup_tips(nx: int):
     # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
     problem = _cantilever(L, b, t, E, nx, LineMoment(flat.RIGHT, -M_max))
     tips = {}
+    # four load steps from the last converged state: a secant predictor moves material
+    # along chords and stretches the membrane (12 instead of 11 iterations per step), and
+    # small steps cost more in all (Δm = 0.125: 96 iterations; 0.25: 84, 96 cells)
     _solve(
         problem,
         [0.25, 0.5, 0.75, 1.0],
-        solvers.StepControl(initial=0.05, maximum=0.1),
+        solvers.StepControl(initial=0.25, maximum=0.25, predictor=False, easy_iterations=25),
         stats,
         on_target=lambda m, _: tips.__setitem__(m, problem.evaluate((L, b / 2, 0.0))),
     )
