@@ -33,6 +33,23 @@ METHODS = {  # name: (ShellProblem keywords as a function of the degree)
 }
 
 
+def _row(case, method, degree, n, slender, dofs, iterations, t0, value, exact):
+    return {
+        "case": case,
+        "method": method,
+        "degree": degree,
+        "cells": n,
+        "slenderness": slender,
+        "dofs": dofs,
+        "ranks": MPI.COMM_WORLD.size,
+        "snes_iterations": iterations,
+        "wall_s": time.perf_counter() - t0,
+        "w_over_exact": value / exact,
+        "error": abs(value - exact) / exact,
+        "load_1min": os.getloadavg()[0],
+    }
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true")
@@ -46,21 +63,19 @@ def main():
             for n in meshes:
                 for slender in SLENDERNESS:
                     t0 = time.perf_counter()
-                    w, exact, report = elastic.pinched_ring(slender, n, degree, **keywords(degree))
-                    row = {
-                        "case": "thin-ring",
-                        "method": method,
-                        "degree": degree,
-                        "cells": n,
-                        "slenderness": slender,
-                        "dofs": report.dofs,
-                        "ranks": comm.size,
-                        "snes_iterations": report.iterations,
-                        "wall_s": time.perf_counter() - t0,
-                        "w_over_exact": w / exact,
-                        "error": abs(w - exact) / exact,
-                        "load_1min": os.getloadavg()[0],
-                    }
+                    w, exact, rep = elastic.pinched_ring(slender, n, degree, **keywords(degree))
+                    row = _row(
+                        "thin-ring",
+                        method,
+                        degree,
+                        n,
+                        slender,
+                        rep.dofs,
+                        rep.iterations,
+                        t0,
+                        w,
+                        exact,
+                    )
                     say(
                         "  ".join(
                             f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
@@ -75,20 +90,18 @@ def main():
             w, stats = elastic.pinched_cylinder_deflection(n, degree)
             ref = elastic.PINCHED_CYLINDER["w"]
             rows.append(
-                {
-                    "case": "pinched-cylinder",
-                    "method": "c0ip",
-                    "degree": degree,
-                    "cells": n,
-                    "slenderness": 100,
-                    "dofs": stats.dofs,
-                    "ranks": comm.size,
-                    "snes_iterations": stats.iterations,
-                    "wall_s": time.perf_counter() - t0,
-                    "w_over_exact": w / ref,
-                    "error": abs(w - ref) / ref,
-                    "load_1min": os.getloadavg()[0],
-                }
+                _row(
+                    "pinched-cylinder",
+                    "c0ip",
+                    degree,
+                    n,
+                    100,
+                    stats.dofs,
+                    stats.iterations,
+                    t0,
+                    w,
+                    ref,
+                )
             )
             say(f"pinched-cylinder P{degree} n={n}: w/ref = {w / ref:.4f}, dofs {stats.dofs}")
     io.write_csv(OUT / "locking.csv", rows, comm)
