@@ -60,6 +60,8 @@ def main():
     rows = []
     for method, keywords in METHODS.items():
         for degree, meshes in plan.items():
+            if method != "c0ip" and degree > 2:
+                continue  # P3 and P4 do not lock here: the remedy is measured on P2 only
             for n in meshes:
                 for slender in SLENDERNESS:
                     t0 = time.perf_counter()
