@@ -1,8 +1,10 @@
 """PETSc SNES for the shell residual, and load/parameter continuation with step control.
 
 `NewtonSolver` drives petsc4py's SNES directly (newtonls with MUMPS LU by default); every
-option can be overridden through PETSc's options database under the solver's prefix, for
-example ``-shell_snes_linesearch_type bt`` or ``-shell_ksp_type gmres``.
+option can be overridden by the problem's ``options`` or on the command line under the
+solver's prefix, for example ``-shell_snes_linesearch_type bt`` or ``-shell_ksp_type gmres``
+(the command line wins). A solver clears what earlier solvers left under its prefix in
+PETSc's options database, so one problem's options never reach the next.
 `continuation` walks a parameter to its targets, cutting the step back on divergence and
 growing it after easy steps. Every solve reports DOFs, ranks, SNES iterations, residual,
 wall time and the residual history |R_k|.
@@ -397,6 +399,8 @@ def _apply_options(prefix: str, options: dict) -> None:
     ``-PREFIX...`` arguments over them (petsc4py is initialised by DOLFINx before a script
     can pass sys.argv to it, so command line options would otherwise be ignored)."""
     db = PETSc.Options()
+    for key in [k for k in db.getAll() if k.startswith(prefix)]:
+        db.delValue(key)  # what an earlier problem with this prefix set
     for key, value in options.items():
         db[prefix + key] = value
     args = sys.argv[1:]

@@ -3,6 +3,7 @@ between problems, and a solve that did not move saying so."""
 
 import numpy as np
 import pytest
+from petsc4py import PETSc
 
 from fenics_active import solvers
 from fenics_active.boundary import Clamped
@@ -44,12 +45,13 @@ def test_explicit_options_do_not_leak_into_the_next_problem(comm):
     surface = flat.rectangle(2.0, 1.0, 2, 1, comm=comm)
     law = [HookeanShell.koiter(1.0, 0.0, 0.1)]
     load = [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))]
-    linear = ShellProblem(
-        surface, law, [Clamped(flat.LEFT)], load, prefix="leak_", options={"snes_type": "ksponly"}
-    )
+    extra = {"snes_type": "ksponly", "snes_linesearch_type": "bt"}
+    linear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, prefix="leak_", options=extra)
     assert linear.solver.snes.getType() == "ksponly"
     nonlinear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, prefix="leak_")
     assert nonlinear.solver.snes.getType() == "newtonls"
+    db = PETSc.Options()
+    assert db.getString("leak_snes_linesearch_type") == "basic"  # not the earlier bt
     assert nonlinear.solver.snes.getTolerances()[1] < 1e-300  # no absolute test
 
 
