@@ -122,6 +122,41 @@ JIT_OPTIONS = {
 }
 
 
+def clear_orphaned_compilations(max_age_s: float = JIT_OPTIONS["timeout"]) -> list:
+    """Remove the C files of compilations that a killed process left unfinished.
+
+    FFCx claims a form by creating its ``.c`` file and marks it done with ``.c.cached``; a
+    process killed in between leaves the claim, and every later process that needs the same
+    form waits the whole JIT timeout for it and then fails (seen here: a test run idle for
+    30 minutes behind a benchmark killed mid-compile). A claim older than the timeout
+    cannot belong to a compilation that is still allowed to finish, so it is removed.
+    Runs once on rank 0 at import. Returns the removed paths.
+    """
+    import time
+
+    cache = dolfinx.jit.get_options()["cache_dir"]
+    removed = []
+    if MPI.COMM_WORLD.rank != 0 or not os.path.isdir(cache):
+        return removed
+    now = time.time()
+    for name in os.listdir(cache):
+        path = os.path.join(cache, name)
+        if not name.endswith(".c") or os.path.exists(path + ".cached"):
+            continue
+        try:
+            if now - os.path.getmtime(path) > max_age_s:
+                for stale in (path, path[:-2] + ".o"):
+                    if os.path.exists(stale):
+                        os.remove(stale)
+                removed.append(path)
+        except FileNotFoundError:  # another process finished or removed it meanwhile
+            continue
+    return removed
+
+
+clear_orphaned_compilations()
+
+
 def expression(expr, target: dolfinx.fem.Function):
     """A compiled UFL expression at the interpolation points of ``target``'s space."""
     points = target.function_space.element.interpolation_points()

@@ -73,3 +73,27 @@ def test_position_sees_curvature_of_curved_cells(comm):
     P = ufl.Identity(3) - ufl.outer(n, n)
     assert fields.norm(ufl.grad(X) - P, mesh) < 0.02
     assert fields.norm(ufl.grad(ufl.grad(X)), mesh) > 1.0
+
+
+def test_orphaned_compilation_claims_are_cleared(tmp_path, monkeypatch):
+    """A .c file without .c.cached older than the JIT timeout is a killed compilation's
+    claim; a fresh one may belong to a running compilation and stays."""
+    import os
+    import time
+
+    import dolfinx.jit
+
+    from fenics_active import compat
+
+    old, fresh, done = (tmp_path / f"libffcx_forms_{k}.c" for k in ("old", "fresh", "done"))
+    for f in (old, fresh, done):
+        f.write_text("/* */")
+    (tmp_path / "libffcx_forms_done.c.cached").write_text("")
+    stamp = time.time() - 2 * compat.JIT_OPTIONS["timeout"]
+    os.utime(old, (stamp, stamp))
+    os.utime(done, (stamp, stamp))
+    monkeypatch.setattr(dolfinx.jit, "get_options", lambda: {"cache_dir": tmp_path})
+    removed = compat.clear_orphaned_compilations()
+    if compat.MPI.COMM_WORLD.rank == 0:
+        assert removed == [str(old)]
+        assert not old.exists() and fresh.exists() and done.exists()
