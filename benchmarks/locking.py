@@ -53,7 +53,10 @@ def _row(case, method, degree, n, slender, dofs, iterations, t0, value, exact):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--replot", action="store_true", help="only redraw the PNG")
     args, _ = parser.parse_known_args()
+    if args.replot:
+        return replot()
     comm = MPI.COMM_WORLD
     say = solvers.root_print(comm)
     plan = {2: (8, 16, 32), 3: (8, 16), 4: (8,)} if not args.quick else {2: (8,)}
@@ -126,6 +129,8 @@ def plot(rows):
         for method in METHODS:
             for n in sorted({r["cells"] for r in rows if r["degree"] == p}):
                 sel = [r for r in rows if (r["method"], r["degree"], r["cells"]) == (method, p, n)]
+                if not sel:
+                    continue
                 ax.loglog(
                     [r["slenderness"] for r in sel],
                     [r["error"] for r in sel],
@@ -155,6 +160,8 @@ def plot(rows):
                 ),
                 key=lambda r: r["dofs"],
             )
+            if not sel:
+                continue
             ax.loglog(
                 [r["dofs"] for r in sel],
                 [r["error"] for r in sel],
@@ -173,7 +180,25 @@ def plot(rows):
         f"({rows[0]['ranks']} rank(s), mean load {load:.1f} on {os.cpu_count()} cores)"
     )
     fig.tight_layout()
-    fig.savefig(OUT / "locking.png", dpi=120)
+    fig.savefig(OUT / "locking.png", dpi=110)
+
+
+INTS = ("degree", "cells", "slenderness", "dofs", "ranks", "snes_iterations")
+
+
+def replot():
+    """Redraw locking.png from locking.csv (python benchmarks/locking.py --replot)."""
+    import csv
+
+    with open(OUT / "locking.csv") as f:
+        rows = [
+            {
+                k: v if k in ("case", "method") else int(v) if k in INTS else float(v)
+                for k, v in r.items()
+            }
+            for r in csv.DictReader(f)
+        ]
+    plot(rows)
 
 
 if __name__ == "__main__":
