@@ -19,18 +19,19 @@ def rectangle(
     structured: bool = True,
     comm: MPI.Comm = MPI.COMM_WORLD,
     mapping=None,
+    diagonals: str = "alternate",
 ):
     """[0, length] × [0, width] in z = 0 with ``nx × ny`` divisions.
 
     Edges are tagged `LEFT` (x = 0), `RIGHT` (x = length), `BOTTOM` (y = 0), `TOP`
-    (y = width), the face `FACE`. ``structured`` gives a transfinite (right-triangle) mesh
-    whose diagonals alternate, so that the mesh is mirror-symmetric about both mid-lines;
+    (y = width), the face `FACE`. ``structured`` gives a transfinite (right-triangle) mesh,
     otherwise a frontal Delaunay mesh of size length/nx. Normals point to +z.
 
-    Why alternate: with every diagonal in one direction, a planar deformation couples into
-    the soft twisting modes of a long strip, and the end-moment roll-up (nx = 24) left the
-    plane at 81 % of the moment and Newton diverged there; with alternating diagonals it
-    rolls up to the closed circle (tests/test_solvers.py).
+    ``diagonals``: "alternate" (default: the mesh is mirror-symmetric about both mid-lines),
+    "left" or "right" (every diagonal one way). Why alternate: with one-way diagonals a
+    planar deformation couples into the soft twisting modes of a long strip, and the
+    end-moment roll-up (nx = 24) left the plane at 81 % of the moment and Newton diverged;
+    with alternating diagonals it rolls up to the closed circle (tests/test_solvers.py).
 
     ``mapping(x, y) -> (X, Y, Z)`` (vectorised), if given, moves every node, including the
     edge nodes of second-order meshes, so curved surfaces that are images of a rectangle
@@ -38,6 +39,8 @@ def rectangle(
     """
     if not (length > 0 and width > 0 and nx >= 1 and ny >= 1):
         raise ValueError(f"need positive sizes and divisions, got {length}, {width}, {nx}, {ny}")
+    if diagonals not in _ARRANGEMENTS:
+        raise ValueError(f"diagonals must be one of {sorted(_ARRANGEMENTS)}, got {diagonals!r}")
     import gmsh
 
     with _gmsh.session("rectangle", comm) as builder:
@@ -58,7 +61,7 @@ def rectangle(
             if structured:
                 for tag, curve in edges.items():
                     geo.mesh.setTransfiniteCurve(curve, (nx if tag in (BOTTOM, TOP) else ny) + 1)
-                geo.mesh.setTransfiniteSurface(face, "Alternate")
+                geo.mesh.setTransfiniteSurface(face, _ARRANGEMENTS[diagonals])
             geo.synchronize()
             for tag, curve in edges.items():
                 _gmsh.physical_group(1, [curve], tag, _NAMES[tag])
@@ -68,4 +71,5 @@ def rectangle(
         return _gmsh.finish(comm, order, mapping=mapping)
 
 
+_ARRANGEMENTS = {"alternate": "Alternate", "left": "Left", "right": "Right"}
 _NAMES = {LEFT: "left", RIGHT: "right", BOTTOM: "bottom", TOP: "top"}

@@ -47,3 +47,18 @@ def test_ellipsoid_area_and_named_patch(comm):
     assert 0 < band < fields.integral(1.0, surface.mesh)
     with pytest.raises(meshes.MeshError, match="no cell midpoint"):
         meshes.mark_patch(surface, 8, lambda x: x[2] > 10)
+
+
+def test_rectangle_diagonals_are_mirror_symmetric_and_checked(comm):
+    from geometries import flat
+
+    mesh = flat.rectangle(2.0, 1.0, 2, 2, comm=comm).mesh
+    x = mesh.geometry.x
+    cells = mesh.geometry.dofmap
+    # mirror symmetry about y = 1/2: the set of cell centroids maps onto itself
+    c = np.round(x[cells].mean(axis=1)[:, :2], 9)
+    local = {tuple(p) for p in c.tolist()}
+    every = set().union(*comm.allgather(local))
+    assert {(px, round(1.0 - py, 9)) for px, py in every} == every
+    with pytest.raises(ValueError, match="diagonals"):
+        flat.rectangle(2.0, 1.0, 2, 2, comm=comm, diagonals="crossed")

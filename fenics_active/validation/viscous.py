@@ -117,7 +117,9 @@ class ModeRun:
             ]
             self.flow = Flow(surface, laws, dt, boundary=bcs)
         else:  # flat rest surface, perturbed start
-            surface = flat.rectangle(L, self.W, nx, 2, order=1, comm=comm)
+            # one-way diagonals, the mesh S2 was validated on: alternating ones put the
+            # coarse tension threshold at 6.8 % from the formula instead of 2.2 % (32 cells)
+            surface = flat.rectangle(L, self.W, nx, 2, order=1, comm=comm, diagonals="left")
             moduli = {k: p[k] for k in ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2")}
             self.flow = Flow(
                 surface,
