@@ -2,14 +2,16 @@
 
 Runs each case of the validation registry on a sequence of meshes and writes, into
 ``benchmarks/results/``: ``convergence.csv`` (case, mesh, h, dofs, ranks, SNES iterations,
-wall time including JIT, error, status) and ``convergence.png`` (error against wall time and
-against mesh size, with fitted rates). A run that fails (for example a continuation that
-cannot reach m = 1) is written with its status, not dropped.
+wall time including JIT, error, status, the machine's 1-minute load) and
+``convergence.png`` (error against wall time and against mesh size, with fitted rates).
+A run that fails (for example a continuation that cannot reach m = 1) is written with its
+status, not dropped.
 
     mpirun -n 2 .venv/bin/python benchmarks/convergence.py [--quick]
 """
 
 import argparse
+import os
 import pathlib
 import time
 
@@ -63,6 +65,7 @@ def main():
                 "wall_s": time.perf_counter() - t0,
                 "error": err,
                 "status": status,
+                "load_1min": os.getloadavg()[0],
             }
             say("  ".join(f"{k}={v}" for k, v in row.items()))
             rows.append(row)
