@@ -42,9 +42,7 @@ def internal_work_density(state, stresses, v, membrane=True):
     """t̄^{ij} δg_ij/2 + m̄^i_j δC_i^j + m_n^i ε^j_k δΓ^k_ij/2, per unit deformed area
     (without the membrane term t̄^{ij} δg_ij/2 if ``membrane`` is False)."""
     u, cur = state.u, state.cur
-    terms = []
-    if membrane and stresses.tension is not None:
-        terms.append(ufl.inner(stresses.tension, ufl.derivative(cur.g, u, v)) / 2)
+    terms = [membrane_work_density(state, stresses, v) if membrane else None]
     if stresses.moment is not None:
         terms.append(ufl.inner(stresses.moment, ufl.derivative(cur.C_mixed, u, v)))
     if stresses.normal_torque is not None:

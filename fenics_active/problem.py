@@ -31,7 +31,12 @@ class Measures:
 
 
 class ShellProblem:
-    """Displacement u in P``degree`` vectors on the surface (quadratic by default)."""
+    """Displacement u in P``degree`` vectors on the surface (quadratic by default).
+
+    P2 membrane-locks on thin curved shells (R/t ≳ 100, benchmarks/results/locking.csv);
+    ``degree=3`` or 4 does not on the cases measured. ``membrane_quadrature_degree``
+    integrates the membrane work with a lower rule (reduced integration): measured to delay
+    P2's locking, not to cure it."""
 
     def __init__(
         self,
