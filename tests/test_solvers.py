@@ -86,6 +86,14 @@ def test_thin_ring_is_solved_not_stopped_at_zero(comm):
     assert 0.1 < w / exact < 0.3  # locked: a locking-free method must move this to 1
 
 
+def test_thin_ring_deflects_to_the_reference_with_quartic_elements(comm):
+    """The same R/t = 1e4 ring with P4 cells, which do not lock: Newton, judged relatively,
+    reaches the exact crown deflection (measured 7.4e-6 off)."""
+    w, exact, report = elastic.pinched_ring(1e4, 8, degree=4)
+    assert report.history[0] < 1e-12 and report.converged and report.moved
+    assert abs(w - exact) / exact < 1e-4
+
+
 def test_thick_ring_matches_the_exact_crown_deflection(comm):
     w, exact, _ = elastic.pinched_ring(10, 16)
     assert abs(w - exact) / exact < 5e-3  # measured 4.5e-3 (P2, 16 cells)
