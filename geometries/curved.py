@@ -55,3 +55,26 @@ def slit_annulus(
         return r * np.cos(theta), r * np.sin(theta), 0 * s
 
     return rectangle(1.0, 1.0, n_radial, n_angle, order=order, comm=comm, mapping=to_annulus)
+
+
+def sphere_zone(
+    radius: float,
+    top_latitude: float,
+    n: int,
+    order: int = 2,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+):
+    """A quarter of the spherical zone between the equator and latitude ``top_latitude``
+    (radians), 0 ≤ φ ≤ π/2 in azimuth, normal outward: the quarter of a hemisphere with a
+    polar hole (the pinched hemisphere). n × n cells.
+
+    LEFT is the meridian φ = 0 (plane y = 0), RIGHT the meridian φ = π/2 (plane x = 0),
+    BOTTOM the equator, TOP the rim of the hole.
+    """
+
+    def to_sphere(s, t):
+        phi, theta = 0.5 * np.pi * s, top_latitude * t
+        c = radius * np.cos(theta)
+        return c * np.cos(phi), c * np.sin(phi), radius * np.sin(theta)
+
+    return rectangle(1.0, 1.0, n, n, order=order, comm=comm, mapping=to_sphere)

@@ -62,3 +62,14 @@ def test_rectangle_diagonals_are_mirror_symmetric_and_checked(comm):
     assert {(px, round(1.0 - py, 9)) for px, py in every} == every
     with pytest.raises(ValueError, match="diagonals"):
         flat.rectangle(2.0, 1.0, 2, 2, comm=comm, diagonals="crossed")
+
+
+def test_sphere_zone_area_and_outward_normal(comm):
+    from geometries.curved import sphere_zone
+
+    R, top = 10.0, np.deg2rad(72.0)
+    mesh = sphere_zone(R, top, 8, order=2, comm=comm).mesh
+    area = fields.integral(1.0, mesh)
+    assert abs(area - 0.5 * np.pi * R**2 * np.sin(top)) < 1e-4 * area
+    x, n = ufl.SpatialCoordinate(mesh), ufl.CellNormal(mesh)
+    assert fields.integral(ufl.dot(x, n) / R, mesh) > 0.999 * area  # n = x/R, outward

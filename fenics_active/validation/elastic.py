@@ -6,13 +6,13 @@ import numpy as np
 import ufl
 
 from fenics_active import solvers
-from fenics_active.boundary import Clamped, SimplySupported, Symmetry
+from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce
 from fenics_active.problem import ShellProblem
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
-from geometries.curved import cylinder_sector, slit_annulus
+from geometries.curved import cylinder_sector, slit_annulus, sphere_zone
 
 QUADRATURE = 4  # exact for the P2 mass terms, standard for P2 shells
 LINEAR = {"snes_type": "ksponly"}  # one Newton step from the reference: the linear response
@@ -370,3 +370,44 @@ def pinched_cylinder(level: str):
     w, stats = pinched_cylinder_deflection(n)
     ref = PINCHED_CYLINDER["w"]
     return [record("pinched-cylinder", "radial deflection under the load (P3)", w, ref, tol, stats)]
+
+
+HEMISPHERE = {"R": 10.0, "t": 0.04, "E": 6.825e7, "nu": 0.3, "hole": np.deg2rad(18.0)}
+
+
+def pinched_hemisphere_deflection(n: int, degree: int = 3):
+    """Linear pinched hemisphere with an 18° hole (MacNeal & Harder 1985): a quarter, n × n
+    cells of degree ``degree``, symmetry planes y = 0 and x = 0, unit loads outward at
+    (R, 0, 0) and inward at (0, R, 0) (the quarter of ±2), u_z held at one node of the rim
+    of the hole (the free vertical translation). Returns (u_x at the load, RunStats)."""
+    c = HEMISPHERE
+    R, top = c["R"], np.pi / 2 - c["hole"]
+    stats = RunStats()
+    surface = sphere_zone(R, top, n, order=2)
+    rim = (R * np.cos(top) / np.sqrt(2), R * np.cos(top) / np.sqrt(2), R * np.sin(top))
+    problem = ShellProblem(
+        surface,
+        [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
+        boundary=[Symmetry(flat.LEFT, 1), Symmetry(flat.RIGHT, 0), Pinned(rim, (2,))],
+        loads=[
+            PointForce((R, 0.0, 0.0), (1.0, 0.0, 0.0)),
+            PointForce((0.0, R, 0.0), (0.0, -1.0, 0.0)),
+        ],
+        degree=degree,
+        quadrature_degree=2 * degree,
+        prefix="linear_",
+        options=LINEAR,
+    )
+    _solve(problem, [1.0], solvers.StepControl(initial=1.0, predictor=False), stats)
+    return problem.evaluate((R, 0.0, 0.0))[0], stats.stop()
+
+
+@register("pinched-hemisphere")
+def pinched_hemisphere(level: str):
+    """Pinched hemisphere, R/t = 250, P3 C0-IP on 16 × 16 cells per quarter: 0.093467
+    (32 × 32: 0.093520, 0.06 % apart). The literature quotes 0.094 (MacNeal & Harder) and
+    0.0924 (the Kirchhoff–Love value of later studies); the converged P3 value 0.0935 lies
+    0.5 % below the first and 1.2 % above the second, so the check is against 0.094."""
+    n, tol = (16, 1e-2) if level == "full" else (12, 3e-2)
+    w, stats = pinched_hemisphere_deflection(n)
+    return [record("pinched-hemisphere", "u_x under the load (P3)", w, 0.094, tol, stats)]
