@@ -114,6 +114,12 @@ def main():
         plot(rows)
 
 
+def _curve(ax, rows, x, style, label):
+    """Error against the column ``x`` of ``rows`` (nothing for an empty selection)."""
+    if rows:
+        ax.loglog([r[x] for r in rows], [r["error"] for r in rows], style, label=label)
+
+
 def plot(rows):
     import matplotlib
 
@@ -129,14 +135,7 @@ def plot(rows):
         for method in METHODS:
             for n in sorted({r["cells"] for r in rows if r["degree"] == p}):
                 sel = [r for r in rows if (r["method"], r["degree"], r["cells"]) == (method, p, n)]
-                if not sel:
-                    continue
-                ax.loglog(
-                    [r["slenderness"] for r in sel],
-                    [r["error"] for r in sel],
-                    "o" + styles[method],
-                    label=f"{method}, {n} cells",
-                )
+                _curve(ax, sel, "slenderness", "o" + styles[method], f"{method}, {n} cells")
         ax.axhline(1e-3, color="k", lw=0.8, ls=":")
         ax.set_title(f"P{p}: crown deflection error")
         ax.set_xlabel("R/t")
@@ -160,14 +159,7 @@ def plot(rows):
                 ),
                 key=lambda r: r["dofs"],
             )
-            if not sel:
-                continue
-            ax.loglog(
-                [r["dofs"] for r in sel],
-                [r["error"] for r in sel],
-                "o" + styles[method],
-                label=f"{method}, P{p}",
-            )
+            _curve(ax, sel, "dofs", "o" + styles[method], f"{method}, P{p}")
     ax.set_title(f"R/t = {thin:g}: error against dofs")
     ax.set_xlabel("dofs")
     for a in axes:
