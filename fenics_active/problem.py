@@ -21,6 +21,8 @@ from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density, membrane_work_density
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import combine
+from fenics_active.laws.base import as_ufl
+from fenics_active.regge import ReggeMembrane
 
 
 @dataclass
@@ -30,13 +32,43 @@ class Measures:
     reference_normal: ufl.core.expr.Expr
 
 
+def _membrane_split(laws, membrane, membrane_quadrature_degree):
+    """(laws, None) for ``membrane="plain"``; for ``"regge"`` the laws without their elastic
+    membrane and its summed moduli (E1, E2)."""
+    laws = list(laws)
+    if membrane == "plain":
+        return laws, None
+    if membrane != "regge":
+        raise ValueError(f"membrane must be 'plain' or 'regge', got {membrane!r}")
+    if membrane_quadrature_degree is not None:
+        raise ValueError("membrane='regge' and membrane_quadrature_degree exclude each other")
+    kept, moduli = [], []
+    for law in laws:
+        split = getattr(law, "membrane_moduli", lambda: None)()
+        if split is None:
+            kept.append(law)
+            continue
+        moduli.append(split)
+        rest = law.without_membrane()
+        if rest is not None:
+            kept.append(rest)
+    if not moduli:
+        raise ValueError("membrane='regge' needs a law with an elastic membrane (E1, E2)")
+    E1, E2 = moduli[0]
+    for a, b in moduli[1:]:
+        E1, E2 = E1 + a, E2 + b
+    return kept, (E1, E2)
+
+
 class ShellProblem:
     """Displacement u in P``degree`` vectors on the surface (quadratic by default).
 
     P2 membrane-locks on thin curved shells (R/t ≳ 100, benchmarks/results/locking.csv);
     ``degree=3`` or 4 does not on the cases measured. ``membrane_quadrature_degree``
     integrates the membrane work with a lower rule (reduced integration): measured to delay
-    P2's locking, not to cure it."""
+    P2's locking, not to cure it. ``membrane="regge"`` interpolates the strain of the laws'
+    elastic membrane energy (E1, E2) into the Regge space of degree − 1 (`regge`), which
+    removes membrane locking on triangles."""
 
     def __init__(
         self,
@@ -54,12 +86,14 @@ class ShellProblem:
         rest=None,
         dt=None,
         membrane_quadrature_degree=None,
+        membrane="plain",
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
         quadrature_degree = quadrature_degree or 2 * degree
         mesh = surface.mesh
-        self.surface, self.mesh, self.laws = surface, mesh, list(laws)
+        laws, membrane_moduli = _membrane_split(laws, membrane, membrane_quadrature_degree)
+        self.surface, self.mesh, self.laws = surface, mesh, laws
         self.boundary, self.loads = list(boundary), list(loads)
         self.V = meshes.vector_space(mesh, degree)
         self.u = dolfinx.fem.Function(self.V, name="displacement")
@@ -90,14 +124,19 @@ class ShellProblem:
         self._options = dict(options or {})
         bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
         self.bcs = bcs
+        self.operators = []
+        if membrane_moduli is not None:
+            E1, E2 = (as_ufl(m, mesh) for m in membrane_moduli)
+            self.operators.append(ReggeMembrane(self.state, self.V, E1, E2, quadrature_degree, bcs))
         self._point = [p.nodal(self.V) for p in self.loads if hasattr(p, "nodal")]
         nodal = self._nodal_vector if self._point else None
+        args = (prefix, options, nodal, self.operators)
         if self.constraints:
             self.solver = solvers.ConstrainedNewtonSolver(
-                self.residual, self.u, self.constraints, bcs, prefix, options, nodal
+                self.residual, self.u, self.constraints, bcs, *args
             )
         else:
-            self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, prefix, options, nodal)
+            self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args)
 
     def bending_scale(self):
         """D of the edge penalty: Σ of the laws' bending stiffnesses (a number, or a UFL
@@ -184,6 +223,7 @@ class ShellProblem:
             prefix or self.solver.prefix + "arc_",
             {**self._options, **(options or {})},
             self._nodal_vector if self._point else None,
+            self.operators,
         )
         return solvers.ArcLength(solver, control or solvers.ArcLengthControl(), log=log)
 

@@ -104,6 +104,18 @@ class HookeanShell:
         m = self.moduli
         return m.get("F1", 0.0) + m.get("F2", 0.0)
 
+    def membrane_moduli(self):
+        """(E1, E2) of the membrane energy (zeros where absent), for a problem that
+        discretises that energy itself (`regge.ReggeMembrane`), or None without one."""
+        if "E1" not in self.moduli and "E2" not in self.moduli:
+            return None
+        return self.moduli.get("E1", 0.0), self.moduli.get("E2", 0.0)
+
+    def without_membrane(self):
+        """The same law without E1 and E2 (None if nothing is left)."""
+        rest = {k: v for k, v in self.moduli.items() if k not in ("E1", "E2")}
+        return HookeanShell(**rest) if rest else None
+
     def stresses(self, state) -> Stresses:
         mod = {k: as_ufl(v, state.mesh) for k, v in self.moduli.items()}
         G_inv, G = state.rest.g_inv, state.rest.g

@@ -51,9 +51,10 @@ class ArcLengthSolver(BorderedNewtonSolver):
         prefix="arc_",
         options=None,
         nodal_loads=None,
+        operators=(),
     ):
         self.set_parameter, self.lam = set_parameter, float(parameter)
-        super().__init__(residual, u, 1, bcs, prefix, options, nodal_loads)
+        super().__init__(residual, u, 1, bcs, prefix, options, nodal_loads, operators)
         V = u.function_space
         self.tau_u = dolfinx.fem.Function(V)  # the tangent's displacement part
         self.origin = dolfinx.fem.Function(V)  # u0 of the step

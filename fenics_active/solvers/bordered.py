@@ -36,10 +36,12 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
     (B, C as lists of PETSc vectors of the displacement layout and D as a k × k array, at
     the current state, after A is assembled there)."""
 
-    def __init__(self, residual, u, k, bcs=(), prefix="shell_", options=None, nodal_loads=None):
+    def __init__(
+        self, residual, u, k, bcs=(), prefix="shell_", options=None, nodal_loads=None, operators=()
+    ):
         self.k = k
         self._inner_options(prefix, options)
-        super().__init__(residual, u, bcs, prefix=prefix, options={}, nodal_loads=nodal_loads)
+        super().__init__(residual, u, bcs, prefix, {}, nodal_loads, operators)
         imap = u.function_space.dofmap.index_map
         self.n_owned = imap.size_local * u.function_space.dofmap.index_map_bs
         self.comm = u.function_space.mesh.comm
@@ -205,11 +207,19 @@ class ConstrainedNewtonSolver(BorderedNewtonSolver):
     """
 
     def __init__(
-        self, residual, u, constraints, bcs=(), prefix="shell_", options=None, nodal_loads=None
+        self,
+        residual,
+        u,
+        constraints,
+        bcs=(),
+        prefix="shell_",
+        options=None,
+        nodal_loads=None,
+        operators=(),
     ):
         self.constraints = list(constraints)
         k = len(self.constraints)
-        super().__init__(residual, u, k, bcs, prefix, options, nodal_loads)
+        super().__init__(residual, u, k, bcs, prefix, options, nodal_loads, operators)
         self.c_forms = [compat.form(c.value) for c in self.constraints]
         self.g_forms = [
             compat.form(ufl.derivative(c.value, u, ufl.TestFunction(u.function_space)))

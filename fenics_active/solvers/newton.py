@@ -19,10 +19,17 @@ class NewtonSolver:
     ``residual`` is a UFL form linear in the test function; the Jacobian is its Gateaux
     derivative (``ufl.derivative``), never an energy's Hessian. ``nodal_loads`` is an
     optional callable returning a PETSc vector subtracted from the residual (point forces).
+    ``operators`` add terms that are not UFL forms: objects with ``add_residual(local)``
+    (into the owned and ghost entries, before the reverse scatter) and ``add_jacobian(A)``
+    (after the assembler, leaving Dirichlet rows and columns alone), e.g.
+    `regge.ReggeMembrane`.
     """
 
-    def __init__(self, residual, u, bcs=(), prefix="shell_", options=None, nodal_loads=None):
+    def __init__(
+        self, residual, u, bcs=(), prefix="shell_", options=None, nodal_loads=None, operators=()
+    ):
         self.u, self.bcs, self.prefix = u, list(bcs), prefix
+        self.operators = list(operators)
         V = u.function_space
         self.F = compat.form(residual)
         self.J = compat.form(ufl.derivative(residual, u, ufl.TrialFunction(V)))
@@ -84,6 +91,10 @@ class NewtonSolver:
         with b.localForm() as b_local:
             b_local.set(0.0)
         compat.assemble_vector(b, self.F)
+        if self.operators:
+            with b.localForm() as local:
+                for op in self.operators:
+                    op.add_residual(local.array)
         if self.nodal_loads is not None:
             b.axpy(-1.0, self.nodal_loads())
         compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
@@ -93,6 +104,8 @@ class NewtonSolver:
     def _jacobian(self, snes, x, A, P):
         A.zeroEntries()
         compat.assemble_matrix(A, self.J, self.bcs)
+        for op in self.operators:
+            op.add_jacobian(A)
         A.assemble()
 
     def save(self) -> np.ndarray:

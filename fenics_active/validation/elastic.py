@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import ufl
+from mpi4py import MPI
 
 from fenics_active import solvers
 from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
@@ -28,8 +29,9 @@ def _solve(problem, targets, control, stats, set_parameter=None, on_target=None)
     return history
 
 
-def _cantilever(L, b, t, E, nx, load, degree=2):
-    """A strip L × b (nx × 2 cells) of a Koiter shell (ν = 0), clamped at x = 0."""
+def _cantilever(L, b, t, E, nx, load, degree=2, **method):
+    """A strip L × b (nx × 2 cells) of a Koiter shell (ν = 0), clamped at x = 0; ``method``:
+    keywords of `ShellProblem` (e.g. ``membrane="regge"``)."""
     return ShellProblem(
         flat.rectangle(L, b, nx, 2, order=1),
         [HookeanShell.koiter(E, 0.0, t)],
@@ -37,19 +39,20 @@ def _cantilever(L, b, t, E, nx, load, degree=2):
         loads=[load],
         degree=degree,
         quadrature_degree=2 * degree,
+        **method,
     )
 
 
 ROLLUP = {"L": 12.0, "b": 1.0, "t": 0.1, "E": 1.2e6}
 
 
-def rollup_tips(nx: int, degree: int = 2):
+def rollup_tips(nx: int, degree: int = 2, **method):
     """E1 on an nx × 2 strip: {m: tip displacement} at m = 1/4 ... 1, and the run's stats."""
     L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
     M_max = 2 * np.pi * (E * t**3 / 12) / L
     stats = RunStats()
     # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
-    problem = _cantilever(L, b, t, E, nx, LineMoment(flat.RIGHT, -M_max), degree)
+    problem = _cantilever(L, b, t, E, nx, LineMoment(flat.RIGHT, -M_max), degree, **method)
     tips = {}
     # four load steps from the last converged state: a secant predictor moves material
     # along chords and stretches the membrane (12 instead of 11 iterations per step), and
@@ -167,11 +170,12 @@ def active_hinge(level: str):
     return out
 
 
-def end_shear_tip(nx: int, degree: int = 2):
+def end_shear_tip(nx: int, degree: int = 2, **method):
     """N1 on an nx × 2 strip of degree ``degree``: ((−u_x, u_z) of the tip at P_max, stats)."""
     L, b, t, E, P = 10.0, 1.0, 0.1, 1.2e6, 4.0
     stats = RunStats()
-    problem = _cantilever(L, b, t, E, nx, LineForce(flat.RIGHT, (0.0, 0.0, P / b)), degree)
+    load = LineForce(flat.RIGHT, (0.0, 0.0, P / b))
+    problem = _cantilever(L, b, t, E, nx, load, degree, **method)
     # large steps from the last converged state: 3 steps, 31 SNES iterations (with the
     # secant predictor and steps ≤ 0.25: 6 steps, 51)
     control = solvers.StepControl(initial=0.25, maximum=1.0, easy_iterations=12, predictor=False)
@@ -238,7 +242,7 @@ def _lip_displacement(problem):
     return at
 
 
-def scordelis_displacement(n: int, degree: int = 2):
+def scordelis_displacement(n: int, degree: int = 2, **method):
     """L1 on an n × n quarter: the linear vertical displacement at the mid free edge."""
     R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
     stats = RunStats()
@@ -256,6 +260,7 @@ def scordelis_displacement(n: int, degree: int = 2):
         loads=[SurfaceForce((0.0, 0.0, -90.0))],
         degree=degree,
         quadrature_degree=2 * degree,
+        **method,
         prefix="linear_",
         options=LINEAR,
     )
@@ -306,7 +311,7 @@ class Scene:
     load: float = 0.0  # the load magnitude the reference is for
 
 
-def ring_scene(slenderness: float, n: int) -> Scene:
+def ring_scene(slenderness: float, n: int, comm=None) -> Scene:
     """The quarter ring of R/t = ``slenderness`` on ``n`` square cells.
 
     A cylinder sector 0 ≤ φ ≤ π/2 one cell long (plane strain: u_y = 0 and n·e_y = 0 on both
@@ -321,7 +326,7 @@ def ring_scene(slenderness: float, n: int) -> Scene:
     planes = [Symmetry(flat.LEFT, 0), Symmetry(flat.RIGHT, 2)]
     plane_strain = [Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
     return Scene(
-        cylinder_sector(R, b, (0.0, np.pi / 2), n, 1, order=2),
+        cylinder_sector(R, b, (0.0, np.pi / 2), n, 1, order=2, comm=comm or MPI.COMM_WORLD),
         planes + plane_strain,
         [LineForce(flat.LEFT, (0.0, 0.0, -P / 2))],
         (0.0, b / 2, R),
@@ -329,10 +334,11 @@ def ring_scene(slenderness: float, n: int) -> Scene:
     )
 
 
-def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
-    """`ring_scene` by C0-IP cells of ``degree``: (crown w, exact w, SolveReport)."""
+def ring_problem(slenderness: float, n: int, degree: int = 2, comm=None, **method):
+    """`ring_scene` as a `ShellProblem` of ``degree`` (``method``: its keywords, e.g.
+    ``membrane="regge"``): (problem, scene)."""
     R, E, nu = RING["R"], RING["E"], RING["nu"]
-    scene = ring_scene(slenderness, n)
+    scene = ring_scene(slenderness, n, comm)
     problem = ShellProblem(
         scene.surface,
         [HookeanShell.koiter(E, nu, R / slenderness)],
@@ -342,6 +348,12 @@ def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
         quadrature_degree=2 * degree,
         **method,
     )
+    return problem, scene
+
+
+def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
+    """`ring_problem` solved: (crown w, exact w, SolveReport)."""
+    problem, scene = ring_problem(slenderness, n, degree, **method)
     problem.set_load_factor(1.0)
     report = problem.solve()
     w = -problem.evaluate(scene.probe)[2]
@@ -392,7 +404,7 @@ def cylinder_scene(n: int) -> Scene:
     )
 
 
-def pinched_cylinder_deflection(n: int, degree: int = 3):
+def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
     """`cylinder_scene` by C0-IP cells of ``degree``: (radial deflection under the load,
     RunStats)."""
     c = PINCHED_CYLINDER
@@ -405,6 +417,7 @@ def pinched_cylinder_deflection(n: int, degree: int = 3):
         loads=scene.loads,
         degree=degree,
         quadrature_degree=2 * degree,
+        **method,
         prefix="linear_",
         options=LINEAR,
     )
@@ -426,7 +439,7 @@ def pinched_cylinder(level: str):
 HEMISPHERE = {"R": 10.0, "t": 0.04, "E": 6.825e7, "nu": 0.3, "hole": np.deg2rad(18.0)}
 
 
-def pinched_hemisphere_deflection(n: int, degree: int = 3):
+def pinched_hemisphere_deflection(n: int, degree: int = 3, **method):
     """Linear pinched hemisphere with an 18° hole (MacNeal & Harder 1985): a quarter, n × n
     cells of degree ``degree``, symmetry planes y = 0 and x = 0, unit loads outward at
     (R, 0, 0) and inward at (0, R, 0) (the quarter of ±2), u_z held at one node of the rim
@@ -446,6 +459,7 @@ def pinched_hemisphere_deflection(n: int, degree: int = 3):
         ],
         degree=degree,
         quadrature_degree=2 * degree,
+        **method,
         prefix="linear_",
         options=LINEAR,
     )

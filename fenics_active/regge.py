@@ -1,0 +1,160 @@
+"""Membrane strain by Regge interpolation: the cure for membrane locking of thin curved shells.
+
+Neunteufel & Schöberl, "Avoiding membrane locking with Regge interpolation", CMAME 373 (2021)
+113524. On a curved shell of low degree the membrane energy of an inextensional bending mode
+is not zero in the discrete space, and the membrane (∝ t) then stiffens bending (∝ t³) by a
+factor that grows like (R/t)² (benchmarks/results/locking.csv: P2 finds 0.2 of the crown
+deflection of a ring at R/t = 10⁴). Interpolating the strain into the Regge space of degree
+k − 1 relaxes the constraint enough that bending modes stay inextensional.
+
+For displacements of degree k, on every cell T separately, the pulled-back Green–Lagrange strain
+ε̂(u) = (g − G)/2 (covariant components in the cell coordinates ξ, `kinematics.ShellState.
+strain`) is replaced by its canonical Regge interpolant Π ε̂ ∈ Regge_{k−1}(T̂): the
+tangential–tangential moments on every edge against P_{k−1}(E) and the cell moments against
+P_{k−2} symmetric tensors. The tangential–tangential trace of ε̂ on an edge, |∂_t x|² − |∂_t X|²,
+is the same from both cells, so Π ε̂ is tt-continuous: no global Regge space is needed and
+everything below is cell by cell. The membrane energy of a Hookean law (E1, E2; label
+``ElasticConstitutiveEquationtij``), per rest area, is
+
+    W = Σ_T ∫_T [E1/2 Πε̂ : G⁻¹ Πε̂ G⁻¹ + E2/2 (G⁻¹ : Πε̂)²] dS_G = Σ_T ½ e_Tᵀ M_T e_T,
+
+with e_T the Regge coefficients of Πε̂ and M_T the cell's Regge mass matrix weighted by the
+moduli and the rest metric G. Residual and Jacobian are its exact derivatives,
+
+    r_T = B_Tᵀ M_T e_T,   K_T = B_Tᵀ M_T B_T + Σ_q c_q : sym(∂e_a ᵀ ∂e_b),   B_T = ∂e_T/∂u,
+
+where c = Iᵀ M_T e_T are the dual stresses at the interpolation points (I: the element's
+interpolation matrix) and ∂e_a = ∇φ_a E the change of the cell basis e_i = ∂_i x by the
+displacement basis function φ_a (ε̂ is quadratic in u, so this is the whole second
+derivative). ε̂, ∂ε̂/∂u and ∂e/∂u at the points are compiled `dolfinx.fem.Expression`s; the
+products are numpy over the rank's own cells, added to the assembled residual and Jacobian.
+
+The cell moments are taken with a rule exact for ε̂ (`hhj.regge_exact`): basix's own rule is
+exact only on affine cells, and with it P2 locks again on curved cells (measured for the linear
+HHJ shell). The edge moments use basix's k Gauss points: exact for the linearised strain on
+geometry of order ≤ 2, and the same physical points from both cells, which is what keeps the
+interpolant tt-continuous.
+
+Departures: only the E1, E2 energy is interpolated; every other term of the laws (couplings
+K1, K2, G1, G2, active and Helfrich tensions) sees the strain and metric of u itself.
+"""
+
+from __future__ import annotations
+
+import basix
+import dolfinx
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+from fenics_active import compat
+from fenics_active.hhj import regge_exact
+
+
+class ReggeMembrane:
+    """The Hookean membrane energy (moduli E1, E2) with the strain interpolated into Regge,
+    as a cell operator of a `solvers.NewtonSolver` (``add_residual``, ``add_jacobian``).
+
+    ``state``: the problem's `kinematics.ShellState`; ``E1``, ``E2``: numbers, Constants,
+    Functions or UFL; ``bcs``: the problem's Dirichlet conditions (their rows and columns
+    are left to the assembler); ``quadrature_degree``: the rule of the mass matrices.
+    """
+
+    def __init__(self, state, V, E1, E2, quadrature_degree, bcs=()):
+        mesh = state.mesh
+        if mesh.basix_cell() != basix.CellType.triangle:
+            raise ValueError("membrane='regge' needs a triangle mesh (Regge elements on triangles)")
+        k, g = V.ufl_element().degree, mesh.geometry.cmap.degree
+        if k < 2:
+            raise ValueError(f"membrane='regge' needs displacements of degree >= 2, got {k}")
+        self.state, self.V, self.mesh = state, V, mesh
+        # cell moments against P_{k-2} of the strain, a polynomial of degree 2 max(k, g) - 2
+        self.element = regge_exact(k - 1, (k - 2) + 2 * (max(k, g) - 1))
+        points = self.element.points
+        self.npts = points.shape[0]
+        du = ufl.TrialFunction(V)
+        strain = state.strain
+        E = ufl.Jacobian(mesh)
+        self.strain = self._expression(strain, points)
+        self.dstrain = self._expression(ufl.derivative(strain, state.u, du), points)
+        self.dbasis = self._expression(ufl.grad(du) * E, points)
+        self._mass_setup(state, E1, E2, quadrature_degree)
+        self.cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
+        dofmap = V.dofmap.list[: self.cells.size]
+        bs = V.dofmap.index_map_bs
+        self.blocks = dofmap  # block (node) indices of every owned cell
+        self.dofs = (dofmap[:, :, None] * bs + np.arange(bs)).reshape(dofmap.shape[0], -1)
+        fixed = np.zeros(V.dofmap.index_map.size_local * bs + V.dofmap.index_map.num_ghosts * bs)
+        for bc in bcs:
+            fixed[bc.dof_indices()[0]] = 1.0
+        self.keep = 1.0 - fixed[self.dofs]  # (cells, dofs): 0 at Dirichlet dofs
+
+    def _expression(self, expr, points):
+        return dolfinx.fem.Expression(expr, points, jit_options=compat.JIT_OPTIONS)
+
+    def _mass_setup(self, state, E1, E2, quadrature_degree):
+        """Expression of the 4 × 4 modulus tensor A[ab, cd] = (E1 G^ac G^bd + E2 G^ab G^cd)
+        √G at the points of a rule of ``quadrature_degree``, and the Regge basis there."""
+        q, self.weights = basix.make_quadrature(basix.CellType.triangle, quadrature_degree)
+        G_inv, sqrt_G = state.rest.g_inv, state.rest.sqrt_g
+        a, b, c, d = ufl.indices(4)
+        A = (E1 * G_inv[a, c] * G_inv[b, d] + E2 * G_inv[a, b] * G_inv[c, d]) * sqrt_G
+        self.moduli = self._expression(ufl.as_tensor(A, (a, b, c, d)), q)
+        # tabulate: (derivatives, points, basis functions, value size) -> (points, 4, basis)
+        self.basis = self.element.tabulate(0, q)[0].transpose(0, 2, 1)
+
+    # cell arrays ------------------------------------------------------------------------
+    def _at_points(self, expression, value_shape, dofs=False):
+        """The values of ``expression`` on the owned cells, (cells, *value_shape, points[,
+        dofs]): the point axis after the value axes, as the interpolation matrix wants."""
+        n = self.cells.size
+        values = expression.eval(self.mesh, self.cells)
+        tail = (self.dofs.shape[1],) if dofs else ()
+        values = values.reshape(n, self.npts, *value_shape, *tail)
+        return np.moveaxis(values, 1, 1 + len(value_shape))
+
+    def mass(self) -> np.ndarray:
+        """M_T for every owned cell, (cells, nR, nR)."""
+        A = self.moduli.eval(self.mesh, self.cells).reshape(self.cells.size, -1, 4, 4)
+        return np.einsum("q,qai,cqab,qbj->cij", self.weights, self.basis, A, self.basis)
+
+    def coefficients(self):
+        """e_T = I ε̂(points) for every owned cell, (cells, nR)."""
+        values = self._at_points(self.strain, (4,)).reshape(self.cells.size, -1)
+        return values @ self.element.interpolation_matrix.T
+
+    def energy(self) -> float:
+        """W on this rank's cells (sum over ranks for the total)."""
+        e = self.coefficients()
+        return 0.5 * float(np.einsum("ci,cij,cj->", e, self.mass(), e))
+
+    def _derivative(self):
+        """B_T = I ∂ε̂/∂u, (cells, nR, dofs)."""
+        n, ndofs = self.dofs.shape
+        values = self._at_points(self.dstrain, (4,), dofs=True).reshape(n, -1, ndofs)
+        return np.einsum("ik,ckd->cid", self.element.interpolation_matrix, values)
+
+    # contributions to the solver's vector and matrix -------------------------------------
+    def add_residual(self, local: np.ndarray) -> None:
+        """Add r_T into ``local`` (the owned and ghost entries of the residual, before the
+        reverse scatter)."""
+        stress = np.einsum("cij,cj->ci", self.mass(), self.coefficients())
+        r = np.einsum("cid,ci->cd", self._derivative(), stress)
+        np.add.at(local, self.dofs.ravel(), r.ravel())
+
+    def add_jacobian(self, A: PETSc.Mat) -> None:
+        """Add K_T into ``A`` (after the assembler; Dirichlet rows and columns untouched)."""
+        M, e, B = self.mass(), self.coefficients(), self._derivative()
+        K = np.einsum("cid,cij,cjf->cdf", B, M, B)
+        stress = np.einsum("cij,cj->ci", M, e)
+        n = self.dofs.shape[0]
+        dual = (stress @ self.element.interpolation_matrix).reshape(n, 2, 2, self.npts)
+        dual = (dual + dual.transpose(0, 2, 1, 3)) / 2
+        de = self._at_points(self.dbasis, (3, 2), dofs=True)  # (cells, 3, 2, points, dofs)
+        K += np.einsum("cijq,ckiqa,ckjqb->cab", dual, de, de)
+        K *= self.keep[:, :, None] * self.keep[:, None, :]
+        A.assemblyBegin(PETSc.Mat.AssemblyType.FLUSH)
+        A.assemblyEnd(PETSc.Mat.AssemblyType.FLUSH)
+        add = PETSc.InsertMode.ADD_VALUES
+        for blocks, values in zip(self.blocks, K, strict=True):
+            A.setValuesBlockedLocal(blocks, blocks, values, addv=add)

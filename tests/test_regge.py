@@ -1,0 +1,125 @@
+"""Regge interpolation of the membrane strain (`regge.ReggeMembrane`, ``membrane="regge"``):
+exact on strains it can represent, its residual the derivative of its energy, its Jacobian
+the derivative of its residual on a curved mesh, and the thin ring no longer locked."""
+
+import dolfinx
+import numpy as np
+import pytest
+from mpi4py import MPI
+from test_variations import _jacobian_check
+
+from fenics_active.kinematics import ShellState
+from fenics_active.regge import ReggeMembrane
+from fenics_active.validation import elastic
+from geometries import flat
+
+RING_SLENDERNESS = 1e4
+
+
+def test_uniform_dilation_energy_is_exact(comm):
+    """x = (1 + a) X on a flat rectangle: the strain s G, s = ((1 + a)² − 1)/2, is constant
+    and so interpolated exactly; W = (E1 + 2 E2) s² × area, on any number of ranks."""
+    surface = flat.rectangle(2.0, 1.0, 4, 2, comm=comm)
+    V = dolfinx.fem.functionspace(surface.mesh, ("Lagrange", 2, (3,)))
+    u = dolfinx.fem.Function(V)
+    a, E1, E2 = 0.1, 3.0, 0.7
+    u.interpolate(lambda x: a * x)
+    op = ReggeMembrane(ShellState(surface.mesh, u), V, E1, E2, 4)
+    energy = comm.allreduce(op.energy(), op=MPI.SUM)
+    s = ((1 + a) ** 2 - 1) / 2
+    assert energy == pytest.approx((E1 + 2 * E2) * s**2 * 2.0, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def ring():
+    """The thin ring's scene with the Regge membrane, P2 on 16 cells (forms shared with the
+    locking benchmark)."""
+    return elastic.ring_problem(RING_SLENDERNESS, 16, 2, membrane="regge")
+
+
+def _deform(problem):
+    problem.u.interpolate(lambda x: np.stack([0.02 * x[2] ** 2, 0.0 * x[0], 0.05 * x[0] * x[2]]))
+    for bc in problem.bcs:
+        bc.set(problem.u.x.array, alpha=0.0)
+    problem.u.x.scatter_forward()
+
+
+def test_residual_is_the_derivative_of_the_energy(ring, comm):
+    """d/dε W(u + ε δ) at ε = 0 by central differences against δ · r at a deformed state."""
+    problem, _ = ring
+    _deform(problem)
+    op = problem.operators[0]
+    rng = np.random.default_rng(5)
+    delta = rng.standard_normal(problem.u.x.array.size) * 1e-2
+    local = np.zeros_like(problem.u.x.array)
+    op.add_residual(local)
+    V = problem.V
+    n_owned = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+    # r is summed over ranks at shared dofs; δ is taken from the owner's values
+    vec = dolfinx.fem.Function(V)
+    vec.x.array[:] = local
+    vec.x.scatter_reverse(dolfinx.la.InsertMode.add)
+    d = dolfinx.fem.Function(V)
+    d.x.array[:] = delta
+    d.x.scatter_forward()
+    dr = comm.allreduce(float(vec.x.array[:n_owned] @ d.x.array[:n_owned]), op=MPI.SUM)
+    base, eps, w = problem.u.x.array.copy(), 1e-5, []
+    for sign in (1, -1):
+        problem.u.x.array[:] = base + sign * eps * d.x.array
+        w.append(comm.allreduce(op.energy(), op=MPI.SUM))
+    problem.u.x.array[:] = base
+    assert (w[0] - w[1]) / (2 * eps) == pytest.approx(dr, rel=1e-6)
+
+
+def test_jacobian_matches_finite_differences_on_a_curved_mesh(ring):
+    problem, _ = ring
+    _deform(problem)
+    assert _jacobian_check(problem) < 1e-6
+
+
+def test_thin_ring_is_not_locked(ring):
+    """R/t = 10⁴ on 16 P2 cells: the Regge membrane finds the crown deflection within 0.5 %
+    (measured 3.9e-3, h² with 1.4e-2 on 8 and 9.5e-4 on 32 cells), where the plain membrane
+    finds 0.17 of it (benchmarks/results/locking.csv)."""
+    problem, scene = ring
+    problem.u.x.array[:] = 0.0
+    problem.set_load_factor(1.0)
+    report = problem.solve()
+    assert report.converged and report.moved
+    w = -problem.evaluate(scene.probe)[2]
+    exact = elastic.ring_exact(RING_SLENDERNESS, scene.load)
+    assert abs(w / exact - 1) < 5e-3
+
+
+def test_regge_needs_an_elastic_membrane_and_excludes_reduced_integration():
+    surface = flat.rectangle(1.0, 1.0, 2, 2, comm=MPI.COMM_SELF)
+    from fenics_active.laws import Helfrich, HookeanShell
+    from fenics_active.problem import ShellProblem
+
+    with pytest.raises(ValueError, match="elastic membrane"):
+        ShellProblem(surface, [Helfrich(1.0)], membrane="regge")
+    with pytest.raises(ValueError, match="exclude each other"):
+        ShellProblem(
+            surface,
+            [HookeanShell.koiter(1.0, 0.3, 0.1)],
+            membrane="regge",
+            membrane_quadrature_degree=2,
+        )
+    with pytest.raises(ValueError, match="'plain' or 'regge'"):
+        ShellProblem(surface, [HookeanShell.koiter(1.0, 0.3, 0.1)], membrane="hhj")
+
+
+def _ring_crown(comm_self: bool):
+    problem, scene = elastic.ring_problem(
+        RING_SLENDERNESS, 16, 2, membrane="regge", **({"comm": MPI.COMM_SELF} if comm_self else {})
+    )
+    problem.set_load_factor(1.0)
+    problem.solve()
+    return problem.evaluate(scene.probe)
+
+
+def test_regge_ring_is_independent_of_rank_count(comm):
+    crown = _ring_crown(False)
+    serial = _ring_crown(True) if comm.rank == 0 else None
+    serial = comm.bcast(serial, root=0)
+    assert np.linalg.norm(crown - serial) <= 1e-9 * np.linalg.norm(serial)
