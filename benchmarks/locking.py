@@ -1,7 +1,8 @@
 """Locking and thin-limit map: the pinched ring (plane strain) over R/t = 10 … 10⁴, and the
 pinched cylinder with rigid diaphragms (R/t = 100) against dofs.
 
-For every method (C0 interior penalty with full or reduced membrane quadrature; the linear
+For every method (C0 interior penalty with full or reduced membrane quadrature or with the
+membrane strain interpolated into Regge, `fenics_active.regge`; the linear
 HHJ shell of `fenics_active.hhj` with and without Regge interpolation of the membrane
 strain), degree and mesh of the plan, the crown deflection of
 `validation.elastic.pinched_ring` against its exact value (Castigliano,
@@ -13,7 +14,7 @@ so the deflection is ~1e-5 R at every R/t: the sweep tests the method, not the s
 The pinched cylinder (published 1.8248e-5) adds a doubly curved, bending-dominated case on
 n × n cells per octant (rows with case "pinched-cylinder").
 
-    .venv/bin/python benchmarks/locking.py [--quick] [--methods hhj-regge hhj]
+    .venv/bin/python benchmarks/locking.py [--quick] [--methods c0ip-regge hhj-regge hhj]
 
 ``--methods`` runs only the named methods and replaces their rows in the existing CSV,
 keeping the others (the C0-IP rows take long to recompute).
@@ -36,9 +37,16 @@ SLENDERNESS = (10, 100, 1000, 10000)
 METHODS = {  # name: (ShellProblem keywords as a function of the degree)
     "c0ip": lambda p: {},
     "c0ip-reduced-membrane": lambda p: {"membrane_quadrature_degree": 2 * p - 2},
+    "c0ip-regge": lambda p: {"membrane": "regge"},
 }
 HHJ = {"hhj-regge": True, "hhj": False}  # name: Regge interpolation of the membrane strain
-STYLES = {"c0ip": "-", "c0ip-reduced-membrane": "--", "hhj-regge": "-.", "hhj": ":"}
+STYLES = {
+    "c0ip": "-",
+    "c0ip-reduced-membrane": "--",
+    "c0ip-regge": "-",
+    "hhj-regge": "-.",
+    "hhj": ":",
+}
 
 
 def hhj_ring(slenderness, n, degree, regge):
@@ -111,8 +119,8 @@ def c0ip_rows(methods, quick, say):
         if method not in methods:
             continue
         for degree, meshes in plan.items():
-            if method != "c0ip" and degree > 2:
-                continue  # P3 and P4 do not lock here: the remedy is measured on P2 only
+            if method == "c0ip-reduced-membrane" and degree > 2:
+                continue  # measured to delay P2's locking only
             for n in meshes:
                 for slender in SLENDERNESS:
                     t0 = time.perf_counter()
@@ -132,15 +140,16 @@ def c0ip_rows(methods, quick, say):
                     _say_row(say, row)
                     rows.append(row)
     cylinder = {2: (8, 16, 32, 48), 3: (8, 16, 24)} if not quick else {3: (16,)}
-    for degree, meshes in cylinder.items() if "c0ip" in methods else ():
-        for n in meshes:
+    plan = [(m, p) for m in ("c0ip", "c0ip-regge") if m in methods for p in cylinder]
+    for method, degree in plan:
+        for n in cylinder[degree]:
             t0 = time.perf_counter()
-            w, stats = elastic.pinched_cylinder_deflection(n, degree)
+            w, stats = elastic.pinched_cylinder_deflection(n, degree, **METHODS[method](degree))
             ref = elastic.PINCHED_CYLINDER["w"]
             rows.append(
                 _row(
                     "pinched-cylinder",
-                    "c0ip",
+                    method,
                     degree,
                     n,
                     100,
@@ -151,7 +160,7 @@ def c0ip_rows(methods, quick, say):
                     ref,
                 )
             )
-            say(f"pinched-cylinder P{degree} n={n}: w/ref = {w / ref:.4f}, dofs {stats.dofs}")
+            say(f"pinched-cylinder {method} P{degree} n={n}: w/ref {w / ref:.4f}")
     return rows
 
 

@@ -17,6 +17,12 @@ def main(argv=None) -> int:
     val.add_argument("--json", help="write the records to this JSON file")
     val.add_argument("--level", default="full", choices=("full", "coarse"))
     val.add_argument("--list", action="store_true", help="list the cases and stop")
+    val.add_argument(
+        "--membrane",
+        default="plain",
+        choices=("plain", "regge"),
+        help="membrane discretisation of the problems that do not choose one",
+    )
     args, _ = parser.parse_known_args(argv)  # unknown arguments are PETSc options
 
     from fenics_active import io, validation
@@ -28,7 +34,7 @@ def main(argv=None) -> int:
         say("\n".join(sorted(validation.load_cases())))
         return 0
     try:
-        records = validation.run(args.cases, args.level, log=say)
+        records = validation.run(args.cases, args.level, log=say, membrane=args.membrane)
     except (KeyError, ValueError) as e:
         say(f"fenics-active validate: {e}")
         return 2

@@ -10,6 +10,7 @@ Jacobian is its derivative. The load factor (``problem.load_factor``) multiplies
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import dolfinx
@@ -32,10 +33,35 @@ class Measures:
     reference_normal: ufl.core.expr.Expr
 
 
+_DEFAULTS = {"membrane": "plain"}
+
+
+@contextlib.contextmanager
+def method_defaults(membrane: str = "plain"):
+    """Inside, problems that do not choose a membrane discretisation get ``membrane`` (where
+    their laws have an elastic membrane and they ask for no reduced integration):
+    ``fenics-active validate --membrane regge`` runs every case so."""
+    saved = dict(_DEFAULTS)
+    _DEFAULTS["membrane"] = membrane
+    try:
+        yield
+    finally:
+        _DEFAULTS.update(saved)
+
+
+def _default_membrane(laws, membrane_quadrature_degree):
+    if membrane_quadrature_degree is not None:
+        return "plain"
+    has = any(getattr(law, "membrane_moduli", lambda: None)() is not None for law in laws)
+    return _DEFAULTS["membrane"] if has else "plain"
+
+
 def _membrane_split(laws, membrane, membrane_quadrature_degree):
     """(laws, None) for ``membrane="plain"``; for ``"regge"`` the laws without their elastic
-    membrane and its summed moduli (E1, E2)."""
+    membrane and its summed moduli (E1, E2). ``membrane=None``: see `method_defaults`."""
     laws = list(laws)
+    if membrane is None:
+        membrane = _default_membrane(laws, membrane_quadrature_degree)
     if membrane == "plain":
         return laws, None
     if membrane != "regge":
@@ -86,7 +112,7 @@ class ShellProblem:
         rest=None,
         dt=None,
         membrane_quadrature_degree=None,
-        membrane="plain",
+        membrane=None,
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells

@@ -123,3 +123,20 @@ def test_regge_ring_is_independent_of_rank_count(comm):
     serial = _ring_crown(True) if comm.rank == 0 else None
     serial = comm.bcast(serial, root=0)
     assert np.linalg.norm(crown - serial) <= 1e-9 * np.linalg.norm(serial)
+
+
+def test_method_defaults_reach_problems_that_do_not_choose():
+    """`problem.method_defaults` (``fenics-active validate --membrane regge``): a problem
+    without a ``membrane`` keyword gets the default where its laws have an elastic membrane,
+    and stays plain where they have none or it asks for reduced integration."""
+    from fenics_active.laws import Helfrich, HookeanShell
+    from fenics_active.problem import _default_membrane, method_defaults
+
+    koiter = HookeanShell.koiter(1.0, 0.3, 0.1)
+    with method_defaults("regge"):
+        problem, _ = elastic.ring_problem(RING_SLENDERNESS, 16, 2)
+        assert isinstance(problem.operators[0], ReggeMembrane)
+        assert _default_membrane([Helfrich(1.0)], None) == "plain"
+        assert _default_membrane([koiter], 2) == "plain"
+        assert _default_membrane([koiter], None) == "regge"
+    assert _default_membrane([koiter], None) == "plain"

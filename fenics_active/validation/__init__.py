@@ -110,7 +110,11 @@ def load_cases() -> dict[str, Callable]:
     return CASES
 
 
-def run(names=None, level="full", log=print) -> list[Record]:
+def run(names=None, level="full", log=print, membrane="plain") -> list[Record]:
+    """Run the cases ``names`` (default all) at ``level``; problems that do not choose
+    their membrane discretisation use ``membrane`` (`problem.method_defaults`)."""
+    from fenics_active.problem import method_defaults
+
     load_cases()
     names = names if names else list(CASES)
     unknown = [n for n in names if n not in CASES]
@@ -119,9 +123,10 @@ def run(names=None, level="full", log=print) -> list[Record]:
     if level not in LEVELS:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
     records = []
-    for name in names:
-        log(f"== {name} ({level})")
-        records += CASES[name](level)
+    with method_defaults(membrane):
+        for name in names:
+            log(f"== {name} ({level}, membrane {membrane})")
+            records += CASES[name](level)
     return records
 
 
