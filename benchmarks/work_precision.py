@@ -73,6 +73,15 @@ NGSOLVE_PLAN = {
     "pinched-cylinder": {2: (8, 16, 24), 3: (8, 16, 24)},
     "end-shear": {2: (8, 16)},
 }
+# fenics_active methods: keywords of ShellProblem, and the plan of each (default FENICS_PLAN)
+FENICS_METHODS = {"c0ip": {}, "c0ip-regge": {"membrane": "regge"}}
+METHOD_PLANS = {
+    "c0ip-regge": {
+        "scordelis-lo": {2: (8, 16, 24), 3: (4, 8, 16)},
+        "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16, 24)},
+        "rollup": {2: (24, 48, 96)},
+    }
+}
 QUICK_FENICS = {"rollup": {2: (24, 48)}, "scordelis-lo": {2: (8, 16)}}
 QUICK_NGSOLVE = {"rollup": {2: (8, 16)}, "scordelis-lo": {2: (8, 16)}}
 # orders 3 and 4 diverge in the first of 4 roll-up steps (so does the authors' notebook)
@@ -98,40 +107,50 @@ FIELDS = (
 )
 
 
-def fenics_case(problem, n, degree):
+def fenics_case(problem, n, degree, method="c0ip"):
     """(value, error, stats, load steps) of one fenics_active run (steps: accepted ones)."""
+    kw = FENICS_METHODS[method]
     if problem == "rollup":
-        tips, stats = elastic.rollup_tips(n, degree)
+        tips, stats = elastic.rollup_tips(n, degree, **kw)
         exact = elastic.rollup_exact(1.0)
         u = tips[1.0]
         err = max(abs(u[0] - exact[0]), abs(u[2] - exact[2])) / elastic.ROLLUP["L"]
         return [float(u[0]), float(u[2])], err, stats, stats.steps
     if problem == "scordelis-lo":
-        w, stats = elastic.scordelis_displacement(n, degree)
+        w, stats = elastic.scordelis_displacement(n, degree, **kw)
         return w, abs(w - 0.3024) / 0.3024, stats, 1
     if problem == "pinched-cylinder":
-        w, stats = elastic.pinched_cylinder_deflection(n, degree)
+        w, stats = elastic.pinched_cylinder_deflection(n, degree, **kw)
         ref = elastic.PINCHED_CYLINDER["w"]
         return w, abs(w - ref) / ref, stats, 1
     if problem == "end-shear":
-        value, stats = elastic.end_shear_tip(n, degree)
+        value, stats = elastic.end_shear_tip(n, degree, **kw)
         err = max(abs(value[0] - 3.286) / 3.286, abs(value[1] - 6.698) / 6.698)
         return [float(v) for v in value], err, stats, stats.steps
     raise KeyError(problem)
 
 
-def run_fenics(plan, say):
+def run_fenics(plan, say, methods):
+    """Rows of every method in ``methods``: the full run uses each method's own plan."""
+    rows = []
+    for method in methods:
+        own = METHOD_PLANS.get(method, plan) if plan is FENICS_PLAN else plan
+        rows += _run_method(own, say, method)
+    return rows
+
+
+def _run_method(plan, say, method):
     rows = []
     for problem, degrees in plan.items():
         for degree, meshes in degrees.items():
-            say(f"fenics_active {problem} P{degree}: warm-up on mesh {meshes[0]}")
-            fenics_case(problem, meshes[0], degree)
+            say(f"fenics_active {method} {problem} P{degree}: warm-up on mesh {meshes[0]}")
+            fenics_case(problem, meshes[0], degree, method)
             for n in meshes:
-                value, err, stats, steps = fenics_case(problem, n, degree)
+                value, err, stats, steps = fenics_case(problem, n, degree, method)
                 rows.append(
                     {
                         "code": "fenics_active",
-                        "method": "c0ip",
+                        "method": method,
                         "degree": degree,
                         "problem": problem,
                         "mesh": n,
@@ -250,7 +269,7 @@ def ratios(rows, say=print):
             bound = {"=": "", "<=": ">= ", ">": "< "}[relation]
             out.append((problem, r["degree"], r["mesh"], r["error"], r["solve_wall_s"], t, bound))
             say(
-                f"{problem}: fenics_active P{r['degree']} mesh {r['mesh']} error "
+                f"{problem}: fenics_active {r['method']} P{r['degree']} mesh {r['mesh']} error "
                 f"{r['error']:.2e} in {r['solve_wall_s']:.3g} s; NGSolve needs {relation} "
                 f"{t:.3g} s: ratio {bound}{ratio:.2f}"
             )
@@ -262,6 +281,13 @@ def main():
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--replot", action="store_true", help="only redraw the PNG")
     parser.add_argument("--only", choices=("fenics", "ngsolve"))
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        choices=list(FENICS_METHODS),
+        default=list(FENICS_METHODS),
+        help="fenics_active methods to run (with --only fenics the others' rows are kept)",
+    )
     args, _ = parser.parse_known_args()
     if args.replot:
         return replot()
@@ -271,14 +297,20 @@ def main():
     if args.only != "fenics" and comm.rank == 0:
         rows += run_ngsolve(QUICK_NGSOLVE if args.quick else NGSOLVE_PLAN, say)
     if args.only != "ngsolve":
-        rows += run_fenics(QUICK_FENICS if args.quick else FENICS_PLAN, say)
-    if args.only:  # keep the other code's rows of the last full run
-        other = "ngsolve" if args.only == "fenics" else "fenics_active"
-        rows = [r for r in _read() if r["code"] == other] + rows
+        rows += run_fenics(QUICK_FENICS if args.quick else FENICS_PLAN, say, args.methods)
+    if args.only:  # keep the other rows of the last full run
+        rows = [r for r in _read() if not _rerun(r, args)] + rows
     io.write_csv(OUT / "work_precision.csv", [{k: r[k] for k in FIELDS} for r in rows], comm)
     if comm.rank == 0:
         ratios(rows, say)
         plot(rows)
+
+
+def _rerun(row, args):
+    """Whether this run recomputes ``row`` (a row of the last run)."""
+    if row["code"] == "ngsolve":
+        return args.only == "ngsolve"
+    return args.only == "fenics" and row["method"] in args.methods
 
 
 def _read():

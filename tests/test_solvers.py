@@ -97,3 +97,16 @@ def test_thin_ring_deflects_to_the_reference_with_quartic_elements(comm):
 def test_thick_ring_matches_the_exact_crown_deflection(comm):
     w, exact, _ = elastic.pinched_ring(10, 16)
     assert abs(w - exact) / exact < 5e-3  # measured 4.5e-3 (P2, 16 cells)
+
+
+def test_a_small_step_counts_only_where_the_residual_has_not_grown(comm):
+    """SNES types that compute no step (NGMRES) pass step = 0: that once read as converged
+    at |R| = 2000 |R_0|. A zero step, or a small step with a grown residual, is not
+    convergence; a small step with a smaller residual is (the thin ring's floor, above)."""
+    solver = elastic.ring_problem(1e4, 16, 2)[0].solver
+    reason = PETSc.SNES.ConvergedReason
+    snes = solver.snes
+    assert solver._converged(snes, 0, (1.0, 0.0, 1.0)) == reason.CONVERGED_ITERATING
+    assert solver._converged(snes, 3, (1.0, 0.0, 2000.0)) == reason.CONVERGED_ITERATING
+    assert solver._converged(snes, 3, (1.0, 1e-12, 2000.0)) == reason.CONVERGED_ITERATING
+    assert solver._converged(snes, 3, (1.0, 1e-12, 0.5)) == reason.CONVERGED_SNORM_RELATIVE

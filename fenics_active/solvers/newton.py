@@ -69,7 +69,9 @@ class NewtonSolver:
             return reason.CONVERGED_FNORM_ABS
         if it > 0 and fnorm <= rtol * (self.scale or self._r0):
             return reason.CONVERGED_FNORM_RELATIVE
-        if it > 0 and step <= stol * xnorm:
+        # a small step counts only where the residual has not grown (SNES types that do
+        # not compute the step pass 0: measured, NGMRES then "converged" at |R| = 2000 |R_0|)
+        if it > 0 and 0 < step <= stol * xnorm and fnorm <= (self.scale or self._r0):
             return reason.CONVERGED_SNORM_RELATIVE
         if it >= max_it:
             return reason.DIVERGED_MAX_IT
