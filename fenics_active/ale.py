@@ -27,7 +27,7 @@ import ufl
 from petsc4py import PETSc
 
 from fenics_active import compat
-from fenics_active.fields import project
+from fenics_active.fields import Projector
 
 
 class TangentialSmoothing:
@@ -51,12 +51,16 @@ class TangentialSmoothing:
     def _tangents(self):
         """Unit normal N and tangents t1, t2 at the owned nodes, from the L2 projection of the
         normal of x; and the projected Cartesian curvature tensor S = e^i C_ij e^j."""
-        from fenics_active.geometry import SurfaceGeometry
+        if not hasattr(self, "_projectors"):
+            from fenics_active.geometry import SurfaceGeometry
 
-        geom = SurfaceGeometry(self.V.mesh, self.x)
-        n = project(geom.n, self.V, "normal")
-        dual = geom.dual_basis()
-        S = project(dual * geom.C * dual.T, self._tensor_space(), "curvature")
+            geom = SurfaceGeometry(self.V.mesh, self.x)
+            dual = geom.dual_basis()
+            self._projectors = (
+                Projector(geom.n, self.V, "normal"),
+                Projector(dual * geom.C * dual.T, self._tensor_space(), "curvature"),
+            )
+        n, S = (project() for project in self._projectors)
         self._S = S.x.array.reshape(-1, 3, 3)[: self.n_own]
         N = n.x.array.reshape(-1, 3)[: self.n_own]
         N = N / np.linalg.norm(N, axis=1)[:, None]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dolfinx
 import numpy as np
 import ufl
+from petsc4py import PETSc
 
 from fenics_active import compat
 
@@ -21,15 +22,46 @@ def output_space(mesh, shape=()):
     return dolfinx.fem.functionspace(mesh, ("Lagrange", mesh.geometry.cmap.degree, shape))
 
 
+class Projector:
+    """L2 projection of a fixed UFL expression onto ``space``, compiled once; each call
+    re-assembles (the mass matrix too: the mesh may have moved) and solves with the same
+    conjugate-gradient solver, into the same Function."""
+
+    def __init__(self, expr, space, name: str, measure=None):
+        u, v = ufl.TrialFunction(space), ufl.TestFunction(space)
+        dx = measure or ufl.dx(domain=space.mesh)
+        self.name = name
+        self.a = compat.form(ufl.inner(u, v) * dx)
+        self.L = compat.form(ufl.inner(expr, v) * dx)
+        self.A = compat.create_matrix(self.a)
+        self.b = compat.create_vector(self.L)
+        self.ksp = PETSc.KSP().create(space.mesh.comm)
+        self.ksp.setType("cg")
+        self.ksp.getPC().setType("jacobi")
+        self.ksp.setTolerances(rtol=1e-12)
+        self.f = dolfinx.fem.Function(space, name=name)
+
+    def __call__(self) -> dolfinx.fem.Function:
+        self.A.zeroEntries()
+        compat.assemble_matrix(self.A, self.a, [])
+        self.A.assemble()
+        with self.b.localForm() as local:
+            local.set(0.0)
+        compat.assemble_vector(self.b, self.L)
+        self.b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        self.ksp.setOperators(self.A)
+        self.ksp.solve(self.b, compat.petsc_vec(self.f))
+        reason = self.ksp.getConvergedReason()
+        if reason <= 0:
+            raise RuntimeError(f"the projection of {self.name} failed: KSP reason {reason}")
+        self.f.x.scatter_forward()
+        return self.f
+
+
 def project(expr, space, name: str, measure=None) -> dolfinx.fem.Function:
-    """L2 projection of a (possibly discontinuous) UFL expression onto ``space``."""
-    u, v = ufl.TrialFunction(space), ufl.TestFunction(space)
-    dx = measure or ufl.dx(domain=space.mesh)
-    f = compat.solve_linear(
-        ufl.inner(u, v) * dx, ufl.inner(expr, v) * dx, what=f"the projection of {name}"
-    )
-    f.name = name
-    return f
+    """L2 projection of a (possibly discontinuous) UFL expression onto ``space`` (once; a
+    `Projector` for repeated projections)."""
+    return Projector(expr, space, name, measure)()
 
 
 def norm(expr, mesh, measure=None) -> float:

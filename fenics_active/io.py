@@ -71,17 +71,13 @@ class ShellOutput:
             self.expressions["moment"] = (cur.e * st.moment * cur.dual_basis().T, self.tensor)
         if delta_mu is not None:
             self.expressions["delta_mu"] = (delta_mu, self.scalar)
+        self.projectors = [fl.Projector(e, V, name) for name, (e, V) in self.expressions.items()]
         self.u_out = dolfinx.fem.Function(self.vector, name="displacement")
         self.series = XDMFSeries(mesh, filename)
 
     def write(self, t: float) -> None:
-        from fenics_active import fields as fl
-
         self.u_out.interpolate(self.problem.u)
-        out = [self.u_out]
-        for name, (expr, space) in self.expressions.items():
-            out.append(fl.project(expr, space, name))
-        self.series.write(out, t)
+        self.series.write([self.u_out] + [project() for project in self.projectors], t)
 
 
 def write_csv(filename, rows: list[dict], comm: MPI.Comm = MPI.COMM_WORLD) -> None:
@@ -124,6 +120,7 @@ class FlowOutput:
         if production:
             self.expressions["entropy_production"] = sum(production.values())
         self.expressions.update(extra or {})
+        self.projectors = [fl.Projector(e, self.scalar, n) for n, e in self.expressions.items()]
         self.displacement = dolfinx.fem.Function(self.vector, name="displacement")
         self.velocity = dolfinx.fem.Function(self.vector, name="velocity")
         self._start = dolfinx.fem.Function(self.vector)
@@ -131,12 +128,9 @@ class FlowOutput:
         self.series = XDMFSeries(mesh, filename)
 
     def write(self, t: float) -> None:
-        from fenics_active import fields as fl
-
         self.displacement.interpolate(self.flow.x)
         self.displacement.x.array[:] -= self._start.x.array
         self.velocity.interpolate(self.flow.u)
         self.velocity.x.array[:] /= float(self.flow.dt.value)
         out = [self.displacement, self.velocity]
-        out += [fl.project(e, self.scalar, name) for name, e in self.expressions.items()]
-        self.series.write(out, t)
+        self.series.write(out + [project() for project in self.projectors], t)

@@ -116,7 +116,9 @@ class ReggeMembrane:
     def mass(self) -> np.ndarray:
         """M_T for every owned cell, (cells, nR, nR)."""
         A = self.moduli.eval(self.mesh, self.cells).reshape(self.cells.size, -1, 4, 4)
-        return np.einsum("q,qai,cqab,qbj->cij", self.weights, self.basis, A, self.basis)
+        return np.einsum(
+            "q,qai,cqab,qbj->cij", self.weights, self.basis, A, self.basis, optimize=True
+        )
 
     def coefficients(self):
         """e_T = I ε̂(points) for every owned cell, (cells, nR)."""
@@ -126,7 +128,7 @@ class ReggeMembrane:
     def energy(self) -> float:
         """W on this rank's cells (sum over ranks for the total)."""
         e = self.coefficients()
-        return 0.5 * float(np.einsum("ci,cij,cj->", e, self.mass(), e))
+        return 0.5 * float(np.einsum("ci,cij,cj->", e, self.mass(), e, optimize=True))
 
     def _derivative(self):
         """B_T = I ∂ε̂/∂u, (cells, nR, dofs)."""
@@ -145,13 +147,13 @@ class ReggeMembrane:
     def add_jacobian(self, A: PETSc.Mat) -> None:
         """Add K_T into ``A`` (after the assembler; Dirichlet rows and columns untouched)."""
         M, e, B = self.mass(), self.coefficients(), self._derivative()
-        K = np.einsum("cid,cij,cjf->cdf", B, M, B)
+        K = np.einsum("cid,cij,cjf->cdf", B, M, B, optimize=True)
         stress = np.einsum("cij,cj->ci", M, e)
         n = self.dofs.shape[0]
         dual = (stress @ self.element.interpolation_matrix).reshape(n, 2, 2, self.npts)
         dual = (dual + dual.transpose(0, 2, 1, 3)) / 2
         de = self._at_points(self.dbasis, (3, 2), dofs=True)  # (cells, 3, 2, points, dofs)
-        K += np.einsum("cijq,ckiqa,ckjqb->cab", dual, de, de)
+        K += np.einsum("cijq,ckiqa,ckjqb->cab", dual, de, de, optimize=True)
         K *= self.keep[:, :, None] * self.keep[:, None, :]
         A.assemblyBegin(PETSc.Mat.AssemblyType.FLUSH)
         A.assemblyEnd(PETSc.Mat.AssemblyType.FLUSH)

@@ -362,21 +362,27 @@ def pinched_ring(slenderness: float, n: int, degree: int = 2, **method):
 
 @register("thin-ring")
 def thin_ring(level: str):
-    """Pinched ring over R/t = 10 … 10⁴ on a fixed mesh of P4 C0-IP cells, which do not
-    lock (benchmarks/locking.py: P2 finds 0.17–0.21 of the answer at R/t = 10⁴, P3 on 16
-    cells is within 3.9e-3, P4 on 8 cells within 8.3e-4). At R/t = 10 the Koiter shell
-    measures bending by the mixed curvature C_i^j, the ring theory of the reference by
-    C_ij; the two differ by a membrane-strain term of relative size ~π t²/(24 R²), 1.3e-3
-    here, which is the 8e-4 left at R/t = 10 on every mesh and degree."""
-    degree, n, tol = (4, 8, 1e-3) if level == "full" else (3, 8, 2e-2)
+    """Pinched ring over R/t = 10 … 10⁴ on fixed meshes, by the two methods that do not lock
+    (benchmarks/locking.py): P3 cells with the Regge membrane on 8 cells (within 1.7e-5 at
+    R/t ≥ 100) and plain P4 C0-IP on 8 cells (8.3e-4); plain P2 finds 0.17–0.21 of the
+    answer at R/t = 10⁴. At R/t = 10 the Koiter shell measures bending by the mixed
+    curvature C_i^j, the ring theory of the reference by C_ij; the two differ by a
+    membrane-strain term of relative size ~π t²/(24 R²), 1.3e-3 here, which is the 8e-4 left
+    at R/t = 10 on every mesh and degree. Coarse: P2 with the Regge membrane on 16 cells
+    (3.9e-3 at every R/t; h²)."""
+    if level == "full":
+        runs, tol = [(3, 8, "regge"), (4, 8, "plain")], 1e-3
+    else:
+        runs, tol = [(2, 16, "regge")], 5e-3
     out = []
-    for slenderness in (10, 100, 1000, 10000):
-        stats = RunStats()
-        w, exact, report = pinched_ring(slenderness, n, degree)
-        stats.dofs, stats.iterations = report.dofs, report.iterations
-        stats.stop()
-        quantity = f"crown w, R/t = {slenderness:g} (P{degree})"
-        out.append(record("thin-ring", quantity, w, exact, tol, stats))
+    for degree, n, membrane in runs:
+        for slenderness in (10, 100, 1000, 10000):
+            stats = RunStats()
+            w, exact, report = pinched_ring(slenderness, n, degree, membrane=membrane)
+            stats.dofs, stats.iterations = report.dofs, report.iterations
+            stats.stop()
+            quantity = f"crown w, R/t = {slenderness:g} (P{degree} {membrane})"
+            out.append(record("thin-ring", quantity, w, exact, tol, stats))
     return out
 
 
