@@ -36,6 +36,16 @@ add_test(NAME validate
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
+# the elastic cases again with the membrane strain interpolated into Regge (issue 9: every
+# case passes with the locking-free membrane as well as with the plain one)
+add_test(NAME validate-regge
+         COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
+                 --membrane regge
+                 rollup-moment active-hinge end-shear scordelis-lo slit-annular
+                 flat-elastic-dispersion pinched-cylinder pinched-hemisphere snap-arch
+                 --json ${CMAKE_BINARY_DIR}/validation-regge.json
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})
 
 get_property(ALL_TESTS DIRECTORY PROPERTY TESTS)
