@@ -81,19 +81,6 @@ def set_bc(b, bcs, x0, alpha):
     dolfinx.fem.petsc.set_bc(b, bcs, x0, alpha)
 
 
-def solve_linear(a, L, what: str, bcs=(), options=None) -> dolfinx.fem.Function:
-    """Solve a linear variational problem a(u, v) = L(v) (conjugate gradients by default)."""
-    default = {"ksp_type": "cg", "pc_type": "jacobi", "ksp_rtol": 1e-12}
-    problem = dolfinx.fem.petsc.LinearProblem(
-        a, L, bcs=list(bcs), petsc_options=default if options is None else options
-    )
-    u = problem.solve()
-    reason = problem.solver.getConvergedReason()
-    if reason <= 0:
-        raise RuntimeError(f"linear solve for {what} failed: KSP reason {reason}")
-    return u
-
-
 def cell_sizes(mesh, cells):
     """Diameters of the given cells (longest distance between their vertices)."""
     return dolfinx.cpp.mesh.h(mesh._cpp_object, mesh.topology.dim, cells)

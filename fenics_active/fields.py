@@ -69,7 +69,7 @@ def norm(expr, mesh, measure=None) -> float:
     from mpi4py import MPI
 
     dx = measure or ufl.dx(domain=mesh)
-    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(ufl.inner(expr, expr) * dx))
+    local = dolfinx.fem.assemble_scalar(compat.form(ufl.inner(expr, expr) * dx))
     return mesh.comm.allreduce(local, op=MPI.SUM) ** 0.5
 
 
@@ -78,7 +78,7 @@ def integral(expr, mesh, measure=None) -> float:
     from mpi4py import MPI
 
     dx = measure or ufl.dx(domain=mesh)
-    local = dolfinx.fem.assemble_scalar(dolfinx.fem.form(expr * dx))
+    local = dolfinx.fem.assemble_scalar(compat.form(expr * dx))
     return mesh.comm.allreduce(local, op=MPI.SUM)
 
 

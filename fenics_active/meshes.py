@@ -168,7 +168,7 @@ def _check_orientation(mesh) -> None:
     tau_p, tau_m = ufl.cross(n("+"), nu("+")), ufl.cross(n("-"), nu("-"))
     # dot(tau_p, tau_m) is -1 on consistently oriented edges and +1 on flipped ones
     flipped = ufl.conditional(ufl.gt(ufl.dot(tau_p, tau_m), 0.0), 1.0, 0.0)
-    form = dolfinx.fem.form(flipped * ufl.dS(domain=mesh))
+    form = compat.form(flipped * ufl.dS(domain=mesh))
     length = mesh.comm.allreduce(dolfinx.fem.assemble_scalar(form), op=MPI.SUM)
     if length > 0.0:
         raise MeshError(

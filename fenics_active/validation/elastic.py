@@ -242,18 +242,20 @@ def _lip_displacement(problem):
     return at
 
 
-def scordelis_displacement(n: int, degree: int = 2, **method):
-    """L1 on an n × n quarter: the linear vertical displacement at the mid free edge."""
+def scordelis_problem(n: int, degree: int = 2, options=None, comm=None, **method):
+    """L1 on an n × n quarter as a linear `ShellProblem` (one Newton step from the
+    reference; ``options`` are added to SNES ksponly)."""
     R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
-    stats = RunStats()
     # φ from the crown (x = 0) to the free edge at 40°, y from the mid-section to a diaphragm
-    surface = cylinder_sector(R, length / 2, (0.0, np.deg2rad(40.0)), n, n, order=2)
+    surface = cylinder_sector(
+        R, length / 2, (0.0, np.deg2rad(40.0)), n, n, order=2, comm=comm or MPI.COMM_WORLD
+    )
     boundary = [
         Symmetry(flat.LEFT, 0),  # crown line φ = 0: symmetry plane x = 0
         Symmetry(flat.BOTTOM, 1),  # mid-section y = 0: symmetry plane y = 0
         SimplySupported(flat.TOP, components=(0, 2)),  # rigid diaphragm: u_x = u_z = 0
     ]
-    problem = ShellProblem(
+    return ShellProblem(
         surface,
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=boundary,
@@ -262,14 +264,22 @@ def scordelis_displacement(n: int, degree: int = 2, **method):
         quadrature_degree=2 * degree,
         **method,
         prefix="linear_",
-        options=LINEAR,
+        options={**LINEAR, **(options or {})},
     )
+
+
+SCORDELIS_PROBE = (25.0 * np.sin(np.deg2rad(40.0)), 0.0, 25.0 * np.cos(np.deg2rad(40.0)))
+
+
+def scordelis_displacement(n: int, degree: int = 2, **method):
+    """L1 on an n × n quarter: the linear vertical displacement at the mid free edge."""
+    stats = RunStats()
+    problem = scordelis_problem(n, degree, **method)
     # The reference is a linear one: at the full self-weight the free edge sags by more than
     # the thickness and the nonlinear solution is 16 % stiffer (0.253 on fine meshes). The
     # linear response is one Newton step from the reference state (SNES "ksponly").
     _solve(problem, [1.0], solvers.StepControl(initial=1.0), stats)
-    phi = np.deg2rad(40.0)
-    w = -problem.evaluate((R * np.sin(phi), 0.0, R * np.cos(phi)))[2]
+    w = -problem.evaluate(SCORDELIS_PROBE)[2]
     return w, stats.stop()
 
 
