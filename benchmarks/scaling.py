@@ -5,7 +5,8 @@ membrane: the forms of the validation case) on n × n cells per quarter, one New
 (SNES ksponly). For every size, solver and rank count of the plan: the wall time of the
 residual assembly, the Jacobian assembly, the factorisation (or preconditioner set-up) and
 the solve, each once more after the timed SNES step (so they are warm); the peak resident
-memory summed over ranks; MUMPS' own factor memory (INFOG(22), MB); the answer −u_z at the
+memory of the process (summed over ranks; a maximum over its whole life, so it only grows
+within one run); MUMPS' own factor memory (INFOG(22), MB, charted); the answer −u_z at the
 mid free edge (the solvers must agree). Solvers:
 
 * ``mumps``: MUMPS LU (the project's default).
@@ -138,6 +139,11 @@ def exponent(rows, key):
     return float(np.polyfit(np.log([r["dofs"] for r in big]), np.log([r[key] for r in big]), 1)[0])
 
 
+def _slope(rows, key):
+    value = exponent(rows, key)
+    return "" if np.isnan(value) else f", slope {value:.2f}"
+
+
 def plot(rows):
     import matplotlib
 
@@ -152,12 +158,9 @@ def plot(rows):
         )
         dofs = [r["dofs"] for r in sel]
         label = f"{solver}, {ranks} rank(s)"
-        style = "o-" if ranks == 1 else "s--"
+        style = "o-" if ranks == 1 else "s"
         ax_t.loglog(
-            dofs,
-            [r["step_s"] for r in sel],
-            style,
-            label=f"{label}: step, slope {exponent(sel, 'step_s'):.2f}",
+            dofs, [r["step_s"] for r in sel], style, label=f"{label}: step{_slope(sel, 'step_s')}"
         )
         if ranks == 1:
             for key, mark in (("jacobian_s", ":"), ("factor_s", "-.")):
@@ -165,20 +168,17 @@ def plot(rows):
                     dofs,
                     [r[key] for r in sel],
                     mark,
-                    label=f"{label}: {key[:-2]}, slope {exponent(sel, key):.2f}",
+                    label=f"{label}: {key[:-2]}{_slope(sel, key)}",
                 )
         ax_m.loglog(
-            dofs,
-            [r["peak_rss_mb"] for r in sel],
-            style,
-            label=f"{label}: peak RSS, slope {exponent(sel, 'peak_rss_mb'):.2f}",
+            dofs, [r["factor_mb"] for r in sel], style, label=f"{label}{_slope(sel, 'factor_mb')}"
         )
     loads = [r["load_1min"] for r in rows]
     ax_t.set_title(
         f"Scordelis–Lo P2, one Newton step (1-min load {min(loads):.1f}–{max(loads):.1f})",
         fontsize=9,
     )
-    ax_m.set_title("memory (sum over ranks)", fontsize=9)
+    ax_m.set_title("MUMPS factor memory, INFOG(22) (all ranks)", fontsize=9)
     for ax, label in ((ax_t, "wall time [s]"), (ax_m, "MB")):
         ax.set_xlabel("dofs")
         ax.set_ylabel(label)
