@@ -99,6 +99,7 @@ class Flow:
             self.x.interpolate(initial)
         self.x_start = self.x.copy()
         self.dt = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(dt))
+        self._dt0 = float(dt)
         self.problem = ShellProblem(
             surface,
             laws,
@@ -139,7 +140,9 @@ class Flow:
         return TangentialSmoothing(self.x)
 
     def reset(self) -> None:
-        """Back to t = 0 with the initial position (parameters are left as they are)."""
+        """Back to t = 0 with the initial position and time step (parameters are left as
+        they are)."""
+        self.dt.value = self._dt0
         self.x.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3

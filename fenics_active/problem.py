@@ -11,6 +11,7 @@ Jacobian is its derivative. The load factor (``problem.load_factor``) multiplies
 from __future__ import annotations
 
 import contextlib
+import numbers
 from dataclasses import dataclass
 
 import dolfinx
@@ -116,6 +117,12 @@ class ShellProblem:
     ):
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
+        if not (isinstance(degree, numbers.Integral) and degree >= 2):
+            raise ValueError(
+                f"displacement degree must be an integer >= 2, got {degree!r}: with P1 the "
+                "curvature vanishes inside cells and C0 interior penalty degenerates to a "
+                "hinge penalty on the edges (use degree=2 or 3)"
+            )
         quadrature_degree = quadrature_degree or 2 * degree
         mesh = surface.mesh
         laws, membrane_moduli = _membrane_split(laws, membrane, membrane_quadrature_degree)

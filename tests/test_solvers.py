@@ -110,3 +110,10 @@ def test_a_small_step_counts_only_where_the_residual_has_not_grown(comm):
     assert solver._converged(snes, 3, (1.0, 0.0, 2000.0)) == reason.CONVERGED_ITERATING
     assert solver._converged(snes, 3, (1.0, 1e-12, 2000.0)) == reason.CONVERGED_ITERATING
     assert solver._converged(snes, 3, (1.0, 1e-12, 0.5)) == reason.CONVERGED_SNORM_RELATIVE
+
+
+@pytest.mark.parametrize("degree", [1, 0, 2.5])
+def test_displacement_degree_below_two_is_refused(degree):
+    surface = flat.rectangle(1.0, 1.0, 1, 1)
+    with pytest.raises(ValueError, match="degree must be an integer >= 2"):
+        ShellProblem(surface, [HookeanShell.koiter(1.0, 0.3, 0.1)], degree=degree)

@@ -159,3 +159,24 @@ def test_flow_restarts_from_a_checkpoint(comm, tmp_path):
     assert np.allclose(resumed.flow.x.x.array, straight.flow.x.x.array, rtol=0, atol=1e-13)
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         resumed.flow.restart(path + "-missing")
+
+
+def test_growth_rate_uses_the_step_taken_and_reset_restores_it():
+    """A halved step (here forced) must not halve the measured growth rate σ: `ModeRun.rate`
+    divides by the step the flow took, and `Flow.reset` restores the initial Δt (it used
+    to keep a halved one, and the rate divided by the nominal Δt: off by 2)."""
+    run = viscous.ModeRun("fluid", 1.0, 8, 0.01)
+    sigma, _, _ = run.rate(0.0)
+    reset = run.flow.reset
+
+    def reset_to_half_step():
+        reset()
+        run.flow.dt.value = 0.005
+
+    run.flow.reset = reset_to_half_step
+    half, _, _ = run.rate(0.0)
+    run.flow.reset = reset
+    assert abs(half - sigma) < 0.05 * abs(sigma)  # backward Euler: O(Δt) apart
+    run.flow.dt.value = 0.005
+    run.flow.reset()
+    assert float(run.flow.dt.value) == 0.01

@@ -135,13 +135,14 @@ class ModeRun:
         return (z[0] - z[1]) / 2
 
     def rate(self, dmu):
-        """(σ from one backward-Euler step, naive ln(a1/a0)/Δt, SNES iterations)."""
+        """(σ from one backward-Euler step, naive ln(a1/a0)/Δt, SNES iterations), with Δt
+        the step the flow took (halved if a solve failed), not the nominal one."""
         self.flow.reset()
         self.active.set(dmu)
         a0 = self.amplitude()
         rec = self.flow.step()
         a1 = self.amplitude()
-        return (a1 - a0) / (self.dt * a1), np.log(a1 / a0) / self.dt, rec.iterations
+        return (a1 - a0) / (rec.dt * a1), np.log(a1 / a0) / rec.dt, rec.iterations
 
 
 def _bisect(run, lo, hi, rtol, stats):
