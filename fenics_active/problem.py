@@ -23,7 +23,7 @@ from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density, membrane_work_density
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import combine
-from fenics_active.laws.base import as_ufl
+from fenics_active.laws.base import as_ufl, membrane_moduli
 from fenics_active.regge import ReggeMembrane
 
 
@@ -53,7 +53,7 @@ def method_defaults(membrane: str = "plain"):
 def _default_membrane(laws, membrane_quadrature_degree):
     if membrane_quadrature_degree is not None:
         return "plain"
-    has = any(getattr(law, "membrane_moduli", lambda: None)() is not None for law in laws)
+    has = any(membrane_moduli(law) is not None for law in laws)
     return _DEFAULTS["membrane"] if has else "plain"
 
 
@@ -71,7 +71,7 @@ def _membrane_split(laws, membrane, membrane_quadrature_degree):
         raise ValueError("membrane='regge' and membrane_quadrature_degree exclude each other")
     kept, moduli = [], []
     for law in laws:
-        split = getattr(law, "membrane_moduli", lambda: None)()
+        split = membrane_moduli(law)
         if split is None:
             kept.append(law)
             continue

@@ -67,7 +67,7 @@ class ReggeMembrane:
         k, g = V.ufl_element().degree, mesh.geometry.cmap.degree
         if k < 2:
             raise ValueError(f"membrane='regge' needs displacements of degree >= 2, got {k}")
-        self.state, self.V, self.mesh = state, V, mesh
+        self.state, self.mesh = state, mesh
         # cell moments against P_{k-2} of the strain, a polynomial of degree 2 max(k, g) - 2
         self.element = regge_exact(k - 1, (k - 2) + 2 * (max(k, g) - 1))
         points = self.element.points

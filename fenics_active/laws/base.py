@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import dolfinx
 import ufl
@@ -34,6 +35,23 @@ class Stresses:
             add(self.moment, other.moment),
             add(self.normal_torque, other.normal_torque),
         )
+
+
+@runtime_checkable
+class ElasticMembrane(Protocol):
+    """A law whose tension contains an elastic membrane energy (E1, E2) that a problem may
+    discretise itself (`regge.ReggeMembrane`): ``membrane_moduli()`` gives (E1, E2), or None
+    if this instance has none, and ``without_membrane()`` the rest of the law (or None)."""
+
+    def membrane_moduli(self): ...
+
+    def without_membrane(self): ...
+
+
+def membrane_moduli(law):
+    """(E1, E2) of ``law``'s elastic membrane, or None (laws without one, see
+    `ElasticMembrane`)."""
+    return law.membrane_moduli() if isinstance(law, ElasticMembrane) else None
 
 
 def combine(laws, state) -> Stresses:
