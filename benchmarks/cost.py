@@ -4,7 +4,8 @@ For every scene of the plan, in a child process whose JIT cache is empty
 (``XDG_CACHE_HOME`` in a temporary directory), and serial:
 
 - ``cold_s``: building the problem, which generates (FFCx) and compiles (gcc, flags
-  ``FENICS_ACTIVE_CFLAGS``, default ``-O1 -g0``) its residual and Jacobian;
+  ``FENICS_ACTIVE_CFLAGS``, default the package's, `compat.JIT_OPTIONS`) its residual
+  and Jacobian;
 - ``ffcx_s``: FFCx's code generation alone for the same two forms; ``gcc_s`` = cold − ffcx
   − the rest of the set-up (measured warm), the C compiler's share;
 - the size of the generated C of the Jacobian per integral type and of the residual, and
@@ -171,7 +172,7 @@ def _measure(name, cold):
         "jacobian_us_per_cell": jac_us,
         "residual_us_per_cell": 1e6 * float(np.median(times["residual"])) / cells,
         "gflops": cell_flops / (jac_us * 1e3) if jac_us > 0 else float("nan"),
-        "cflags": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0"),
+        "cflags": " ".join(compat.JIT_OPTIONS["cffi_extra_compile_args"]),
         "dolfinx": dolfinx.__version__,
     }
     print("COST " + json.dumps(row), flush=True)

@@ -7,7 +7,10 @@ belongs in this module and nowhere else.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
+import tempfile
 
 import dolfinx
 import dolfinx.fem.petsc
@@ -99,10 +102,28 @@ def create_surface_mesh(comm: MPI.Comm, cells, points, degree: int = 1):
     return dolfinx.mesh.create_mesh(comm, cells, points, ufl.Mesh(element), partitioner=partitioner)
 
 
-# Shell residuals and Jacobians are long C kernels: gcc -O2 spends minutes on them, -O1 a
-# third of that for kernels within a few percent as fast (benchmarks/jit_flags.py measures it).
+# Shell residuals and Jacobians are long straight-line C kernels. gcc -O2 spends minutes on
+# them, -O1 a third of that for kernels within a few percent as fast; at -O1 two RTL passes,
+# the instruction combiner and dead-store elimination, take three quarters of gcc's time on
+# the edge kernels and buy nothing measurable at run time (benchmarks/cost.py --cflags, its
+# CSV keeps the comparison), so they are switched off where the compiler is gcc.
+_GCC_FLAGS = "-O1 -g0 -fdisable-rtl-combine -fno-dse"
+
+
+def _default_cflags() -> str:
+    """The JIT's compiler flags: ``FENICS_ACTIVE_CFLAGS`` if set, else ``_GCC_FLAGS`` when
+    the C compiler Python builds extensions with is gcc, else ``-O1 -g0``."""
+    import sysconfig
+
+    if "FENICS_ACTIVE_CFLAGS" in os.environ:
+        return os.environ["FENICS_ACTIVE_CFLAGS"]
+    cc = os.environ.get("CC") or sysconfig.get_config_var("CC") or ""
+    compiler = os.path.basename(cc.split()[0]) if cc.split() else ""
+    return _GCC_FLAGS if "gcc" in compiler else "-O1 -g0"
+
+
 JIT_OPTIONS = {
-    "cffi_extra_compile_args": os.environ.get("FENICS_ACTIVE_CFLAGS", "-O1 -g0").split(),
+    "cffi_extra_compile_args": _default_cflags().split(),
     # a process that finds another compiling the same form waits for it (DOLFINx's default,
     # 10 s, is shorter than one shell kernel takes to compile)
     "timeout": 1800,
@@ -144,12 +165,46 @@ def clear_orphaned_compilations(max_age_s: float = JIT_OPTIONS["timeout"]) -> li
 clear_orphaned_compilations()
 
 
+_PASS_NOTE = b"cc1: note: disable pass rtl-combine"
+
+
+@contextlib.contextmanager
+def _without_pass_note():
+    """gcc announces ``-fdisable-rtl-combine`` with one note per compilation on stderr
+    ("disable pass rtl-combine for functions in the range of ..."): the same line for every
+    form, and nothing a user can act on. Drop that line; replay everything else written to
+    stderr meanwhile (compiler errors, DOLFINx's messages) once the compilation is over."""
+    if "-fdisable-rtl-combine" not in JIT_OPTIONS["cffi_extra_compile_args"]:
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as captured:
+        os.dup2(captured.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            captured.seek(0)
+            kept = [line for line in captured.readlines() if not line.startswith(_PASS_NOTE)]
+            if kept:
+                os.write(2, b"".join(kept))
+
+
+def expression_at(expr, points) -> dolfinx.fem.Expression:
+    """A compiled UFL expression at the reference ``points``, with the project's options."""
+    with _without_pass_note():
+        return dolfinx.fem.Expression(expr, points, jit_options=JIT_OPTIONS)
+
+
 def expression(expr, target: dolfinx.fem.Function):
     """A compiled UFL expression at the interpolation points of ``target``'s space."""
-    points = target.function_space.element.interpolation_points()
-    return dolfinx.fem.Expression(expr, points, jit_options=JIT_OPTIONS)
+    return expression_at(expr, target.function_space.element.interpolation_points())
 
 
 def form(ufl_form):
     """Compile a UFL form with the project's JIT options."""
-    return dolfinx.fem.form(ufl_form, jit_options=JIT_OPTIONS)
+    with _without_pass_note():
+        return dolfinx.fem.form(ufl_form, jit_options=JIT_OPTIONS)

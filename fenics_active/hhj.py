@@ -244,7 +244,7 @@ class LinearHHJShell:
         J = ufl.Jacobian(self.mesh)
         strain = J.T * self._eps(ufl.split(ufl.TrialFunction(self.W))[0]) * J
         t0 = time.perf_counter()
-        expr = dolfinx.fem.Expression(strain, element.points, jit_options=compat.JIT_OPTIONS)
+        expr = compat.expression_at(strain, element.points)
         self._tic("compile", t0)
         R = dolfinx.fem.functionspace(
             self.mesh, basix.ufl.element("Regge", self.mesh.basix_cell(), r, discontinuous=True)

@@ -42,7 +42,6 @@ K1, K2, G1, G2, active and Helfrich tensions) sees the strain and metric of u it
 from __future__ import annotations
 
 import basix
-import dolfinx
 import numpy as np
 import ufl
 from petsc4py import PETSc
@@ -90,7 +89,7 @@ class ReggeMembrane:
         self.keep = 1.0 - fixed[self.dofs]  # (cells, dofs): 0 at Dirichlet dofs
 
     def _expression(self, expr, points):
-        return dolfinx.fem.Expression(expr, points, jit_options=compat.JIT_OPTIONS)
+        return compat.expression_at(expr, points)
 
     def _mass_setup(self, state, E1, E2, quadrature_degree):
         """Expression of the 4 × 4 modulus tensor A[ab, cd] = (E1 G^ac G^bd + E2 G^ab G^cd)
