@@ -16,6 +16,7 @@ last good state (already written by the caller's ``on_step``).
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass
 
@@ -163,6 +164,7 @@ class Flow:
             time=self.time,
             steps=self.steps,
             dt=float(self.dt.value),
+            mesh_key=self._mesh_key(),
         )
         partial.replace(target)
         comm.barrier()
@@ -174,13 +176,20 @@ class Flow:
         if not name.exists():
             raise FileNotFoundError(f"no checkpoint {name} (written on {comm.size} ranks?)")
         data = np.load(name)
-        if data["x"].shape != self.x.x.array.shape:
-            raise ValueError(f"checkpoint {name} does not match this mesh and partition")
+        if "mesh_key" not in data or str(data["mesh_key"]) != self._mesh_key():
+            raise ValueError(
+                f"checkpoint {name} was written for another mesh, degree or partition than "
+                f"this flow's ({comm.size} ranks): restart with the set-up that wrote it"
+            )
         self.x.x.array[:] = data["x"]
         self.x_start.x.array[:] = data["start"]
         self.problem.solver.restore(data["saved"])
         self.time, self.steps = float(data["time"]), int(data["steps"])
         self.dt.value = float(data["dt"])
+
+    def _mesh_key(self) -> str:
+        """A fingerprint of this rank's part of the rest surface (its nodes, in order)."""
+        return hashlib.sha1(np.ascontiguousarray(self.x0.x.array).tobytes()).hexdigest()
 
     @property
     def u(self):

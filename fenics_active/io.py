@@ -8,11 +8,33 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import pathlib
 
 import dolfinx
 import numpy as np
 from mpi4py import MPI
+
+
+class OutputError(OSError):
+    """An output location that cannot be written."""
+
+
+def prepare_folder(filename, comm: MPI.Comm) -> None:
+    """Create the folder of ``filename`` (rank 0) and check that it can be written; an
+    `OutputError` naming the path on every rank otherwise, before anything is written."""
+    folder = pathlib.Path(filename).parent
+    error = None
+    if comm.rank == 0:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            if not os.access(folder, os.W_OK):
+                error = f"output folder {folder} is not writable"
+        except OSError as exc:
+            error = f"cannot create the output folder {folder}: {exc.strerror or exc}"
+    error = comm.bcast(error, root=0)
+    if error:
+        raise OutputError(error)
 
 
 class XDMFSeries:
@@ -26,9 +48,7 @@ class XDMFSeries:
     def __init__(self, mesh, filename: str | pathlib.Path):
         self.filename = pathlib.Path(filename)
         self.comm = mesh.comm
-        if self.comm.rank == 0:
-            self.filename.parent.mkdir(parents=True, exist_ok=True)
-        self.comm.barrier()
+        prepare_folder(self.filename, self.comm)
         with dolfinx.io.XDMFFile(self.comm, str(self.filename), "w") as f:
             f.write_mesh(mesh)
 

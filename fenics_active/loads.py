@@ -24,6 +24,26 @@ def _constant(mesh, value):
     return value
 
 
+def check(load, surface) -> None:
+    """Refuse a load whose numbers are not finite or whose edge tag the surface lacks
+    (``ds(tag)`` of a missing tag integrates nothing: the load would silently vanish)."""
+    for field in ("pressure", "force", "moment", "point", "xi"):
+        value = getattr(load, field, None)
+        if isinstance(value, dolfinx.fem.Constant):
+            value = value.value
+        if isinstance(value, (int, float, tuple, list, np.ndarray)):
+            array = np.asarray(value, dtype=float)
+            if not np.all(np.isfinite(array)):
+                raise ValueError(f"{type(load).__name__}: {field} = {value!r} is not finite")
+            if field in ("force", "point") and array.shape != (3,):
+                raise ValueError(
+                    f"{type(load).__name__}: {field} must be a 3-vector, got {value!r}"
+                )
+    tag = getattr(load, "tag", None)
+    if tag is not None:
+        surface.facets(tag)
+
+
 @dataclass
 class FollowerPressure:
     """Pressure p pushing along the normal n (outward for a closed surface when p > 0)."""

@@ -65,6 +65,11 @@ def mark_patch(surface: Surface, tag: int, inside) -> Surface:
 
 
 def _tagged(tags, tag: int, what: str, comm: MPI.Comm) -> np.ndarray:
+    if isinstance(tag, bool) or not isinstance(tag, (int, np.integer)):
+        raise MeshError(
+            f"{what} tags are integers (gmsh physical group numbers, e.g. geometries.flat.LEFT),"
+            f" got {tag!r}"
+        )
     if tags is None:
         raise MeshError(f"the mesh has no {what} tags, so {what} tag {tag} cannot be found")
     found = tags.find(tag)
@@ -124,7 +129,8 @@ def check(mesh: dolfinx.mesh.Mesh, rel_area_tol: float = 1e-10) -> None:
     no cell whose area is below ``rel_area_tol`` times its squared longest edge; and
     consistent orientation, tested on every interior edge: the edge tangents
     ``n × ν`` seen from the two cells (cell normal ``n`` of the vertex order, in-plane
-    conormal ``ν``) must be opposite, whatever the angle between the cells.
+    conormal ``ν``) must be opposite, whatever the angle between the cells; and, for a
+    closed surface, outward normals (`_check_outward`).
     """
     tdim, gdim = mesh.topology.dim, mesh.geometry.dim
     if tdim != 2 or gdim != 3:
@@ -136,6 +142,7 @@ def check(mesh: dolfinx.mesh.Mesh, rel_area_tol: float = 1e-10) -> None:
         raise MeshError(f"triangle cells are needed, this mesh has {mesh.topology.cell_type.name}")
     _check_cell_sizes(mesh, rel_area_tol)
     _check_orientation(mesh)
+    _check_outward(mesh)
 
 
 def _check_cell_sizes(mesh, rel_area_tol: float) -> None:
@@ -175,6 +182,30 @@ def _check_orientation(mesh) -> None:
             f"the surface is not consistently oriented: interior edges of total length "
             f"{length:.3g} join cells whose normals (from the vertex order) point to opposite "
             f"sides; reorient the cells (gmsh: Mesh.reverse on the offending surfaces)"
+        )
+
+
+def enclosed_volume(mesh) -> float:
+    """V = ∫ X·N dS / 3 over the whole surface, N from the vertex order: the enclosed volume
+    of a closed surface, positive when N points outwards."""
+    X = ufl.SpatialCoordinate(mesh)
+    form = compat.form(ufl.dot(X, reference_normal(mesh)) / 3 * ufl.dx(domain=mesh))
+    return mesh.comm.allreduce(dolfinx.fem.assemble_scalar(form), op=MPI.SUM)
+
+
+def _check_outward(mesh) -> None:
+    """A closed surface must have outward normals: an inward one flips every up-down term
+    (pressure, spontaneous curvature, active torques) and the sign of the volume."""
+    mesh.topology.create_connectivity(1, 2)
+    boundary = dolfinx.mesh.exterior_facet_indices(mesh.topology)
+    if mesh.comm.allreduce(len(boundary), op=MPI.SUM):
+        return
+    volume = enclosed_volume(mesh)
+    if not volume > 0:
+        raise MeshError(
+            f"the closed surface's normals (from the vertex order) point inwards: its signed "
+            f"enclosed volume is {volume:.4g}; reverse the orientation of its cells "
+            f"(gmsh: Mesh.reverse, or reverse the surface loop)"
         )
 
 

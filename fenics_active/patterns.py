@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import dolfinx
 import numpy as np
 import ufl
+from mpi4py import MPI
 
 
 def smooth_step(d, edge: float):
@@ -27,6 +28,18 @@ def smooth_step(d, edge: float):
     if edge == 0:
         return ufl.conditional(ufl.lt(d, 0), 1.0, 0.0)
     return (1 - ufl.tanh(d / edge)) / 2
+
+
+def _positive(pattern, **sizes):
+    """Refuse a size of ``pattern`` that is not a finite positive number, and a bad edge."""
+    for name, value in sizes.items():
+        if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+            raise ValueError(
+                f"{type(pattern).__name__}: {name} must be a finite positive number, got {value!r}"
+            )
+    edge = getattr(pattern, "edge", 0.0)
+    if not (isinstance(edge, (int, float)) and np.isfinite(edge) and edge >= 0):
+        raise ValueError(f"{type(pattern).__name__}: edge must be finite and >= 0, got {edge!r}")
 
 
 def _unit(v):
@@ -46,6 +59,13 @@ class Band:
     center: float = 0.0
     edge: float = 0.0
 
+    def __post_init__(self):
+        _positive(self, half_width=self.half_width)
+
+    def narrowest(self) -> float:
+        """The width of the band (see `check_resolved`)."""
+        return 2 * self.half_width + self.edge
+
     def __call__(self, X):
         d = abs(ufl.dot(X, _unit(self.axis)) - self.center) - self.half_width
         return smooth_step(d, self.edge)
@@ -58,6 +78,12 @@ class Disc:
     center: tuple
     radius: float
     edge: float = 0.0
+
+    def __post_init__(self):
+        _positive(self, radius=self.radius)
+
+    def narrowest(self) -> float:
+        return 2 * self.radius + self.edge
 
     def __call__(self, X):
         r = X - ufl.as_vector([float(c) for c in self.center])
@@ -74,6 +100,12 @@ class Ring:
     center: tuple = (0.0, 0.0, 0.0)
     edge: float = 0.0
 
+    def __post_init__(self):
+        _positive(self, height=self.height)
+
+    def narrowest(self) -> float:
+        return 2 * self.height + self.edge
+
     def __call__(self, X):
         r = X - ufl.as_vector([float(c) for c in self.center])
         return smooth_step(abs(ufl.dot(r, _unit(self.axis))) - self.height, self.edge)
@@ -85,6 +117,12 @@ class Gaussian:
 
     center: tuple
     sigma: float
+
+    def __post_init__(self):
+        _positive(self, sigma=self.sigma)
+
+    def narrowest(self) -> float:
+        return 2 * self.sigma
 
     def __call__(self, X):
         r = X - ufl.as_vector([float(c) for c in self.center])
@@ -106,7 +144,8 @@ class Activity:
         self.amplitude = None
 
     def __call__(self, state):
-        if self.amplitude is None:
+        if self.amplitude is None:  # the first call, collective: where the problem is built
+            check_resolved(self.pattern, state.mesh)
             self.amplitude = dolfinx.fem.Constant(state.mesh, self.amplitude_value)
         if self.pattern is None:
             return self.amplitude + 0 * state.rest.sqrt_g
@@ -121,3 +160,31 @@ class Activity:
         self.amplitude_value = float(amplitude)
         if self.amplitude is not None:
             self.amplitude.value = amplitude
+
+
+def mean_edge_length(mesh) -> float:
+    """The mean length of the cells' edges (vertex to vertex), over all ranks."""
+    x = mesh.geometry.x
+    n = mesh.topology.index_map(mesh.topology.dim).size_local
+    v = mesh.geometry.dofmap[:n, :3]
+    lengths = [np.linalg.norm(x[v[:, a]] - x[v[:, b]], axis=1) for a, b in ((0, 1), (1, 2), (2, 0))]
+    total = mesh.comm.allreduce(float(np.sum(lengths)), op=MPI.SUM)
+    count = mesh.comm.allreduce(3 * n, op=MPI.SUM)
+    return total / count
+
+
+def check_resolved(pattern, mesh) -> None:
+    """Refuse a pattern narrower than the cells of ``mesh``: a band (or ring, disc, Gaussian)
+    whose width (`narrowest`: the width plus its edge) is below the mean edge length falls
+    between quadrature points, and the activity it carries depends on where the mesh's
+    nodes happen to lie. Patterns built by a user function cannot be measured: call this
+    with each of their parts."""
+    narrowest = getattr(pattern, "narrowest", None)
+    if narrowest is None:
+        return
+    h = mean_edge_length(mesh)
+    if narrowest() < h:
+        raise ValueError(
+            f"{pattern!r} is {narrowest():.3g} wide, narrower than the cells of the mesh "
+            f"(mean edge {h:.3g}): refine the mesh or widen the pattern"
+        )

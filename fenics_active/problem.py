@@ -24,6 +24,7 @@ from fenics_active.forms import InteriorPenalty, internal_work_density, membrane
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import combine
 from fenics_active.laws.base import as_ufl, membrane_moduli
+from fenics_active.loads import check as check_load
 from fenics_active.regge import ReggeMembrane
 
 
@@ -123,8 +124,19 @@ class ShellProblem:
                 "curvature vanishes inside cells and C0 interior penalty degenerates to a "
                 "hinge penalty on the edges (use degree=2 or 3)"
             )
+        for name, q in (
+            ("quadrature_degree", quadrature_degree),
+            ("membrane_quadrature_degree", membrane_quadrature_degree),
+        ):
+            if q is not None and not (isinstance(q, numbers.Integral) and q >= 1):
+                raise ValueError(f"{name} must be a positive integer, got {q!r}")
         quadrature_degree = quadrature_degree or 2 * degree
         mesh = surface.mesh
+        for condition in boundary:  # a missing edge tag is named before any form is built
+            if getattr(condition, "tag", None) is not None:
+                surface.facets(condition.tag)
+        for load in loads:
+            check_load(load, surface)
         laws, membrane_moduli = _membrane_split(laws, membrane, membrane_quadrature_degree)
         self.surface, self.mesh, self.laws = surface, mesh, laws
         self.boundary, self.loads = list(boundary), list(loads)

@@ -159,6 +159,11 @@ def test_flow_restarts_from_a_checkpoint(comm, tmp_path):
     assert np.allclose(resumed.flow.x.x.array, straight.flow.x.x.array, rtol=0, atol=1e-13)
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         resumed.flow.restart(path + "-missing")
+    # another mesh of the same size (a longer wavelength, the same cells): refused by name
+    other = viscous.ModeRun("fluid", 1.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm)
+    assert other.flow.x.x.array.shape == resumed.flow.x.x.array.shape
+    with pytest.raises(ValueError, match="another mesh"):
+        other.flow.restart(path)
 
 
 def test_growth_rate_uses_the_step_taken_and_reset_restores_it():

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import dolfinx
+import numpy as np
 import ufl
+from mpi4py import MPI
 
 
 class CoefficientError(ValueError):
@@ -63,15 +65,37 @@ def combine(laws, state) -> Stresses:
 
 
 def finite(name: str, value) -> None:
-    """Refuse a NaN or infinite coefficient (floats and Constants are checked)."""
+    """Refuse a NaN or infinite coefficient given as a number, a Constant or a Function
+    (every dof, on all ranks: call it collectively). UFL expressions are taken as given:
+    they can only be checked where they are evaluated."""
+    if isinstance(value, dolfinx.fem.Function):
+        comm = value.function_space.mesh.comm
+        if not comm.allreduce(bool(np.all(np.isfinite(value.x.array))), op=MPI.LAND):
+            raise CoefficientError(f"coefficient {name} (Function {value.name!r}) is not finite")
+        return
     if isinstance(value, dolfinx.fem.Constant):
         values = value.value.ravel().tolist()
     elif isinstance(value, (int, float)):
         values = [value]
     else:
-        return  # an expression or Function: checked where it is evaluated
+        return
     if not all(math.isfinite(v) for v in values):
-        raise CoefficientError(f"coefficient {name} = {value!r} is not finite")
+        shown = values[0] if len(values) == 1 else values
+        raise CoefficientError(f"coefficient {name} = {shown!r} is not finite")
+
+
+def smallest(value):
+    """The smallest value a coefficient takes: a number, a Constant's smallest entry, a
+    Function's smallest dof over all ranks (a sufficient admissibility check); None for a
+    UFL expression."""
+    if isinstance(value, (int, float)):
+        return float(value)
+    if isinstance(value, dolfinx.fem.Constant):
+        return float(np.min(value.value))
+    if isinstance(value, dolfinx.fem.Function):
+        local = np.min(value.x.array) if value.x.array.size else np.inf
+        return float(value.function_space.mesh.comm.allreduce(local, op=MPI.MIN))
+    return None
 
 
 def as_ufl(value, mesh):

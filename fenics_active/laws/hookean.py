@@ -23,25 +23,9 @@ reference area, a Saint Venant–Kirchhoff membrane with a Koiter bending energy
 
 from __future__ import annotations
 
-import dolfinx
-import numpy as np
 import ufl
-from mpi4py import MPI
 
-from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
-
-
-def _smallest(value):
-    """The smallest value a modulus takes (None for a UFL expression)."""
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, dolfinx.fem.Constant):
-        return float(np.min(value.value))
-    if isinstance(value, dolfinx.fem.Function):
-        local = np.min(value.x.array) if value.x.array.size else np.inf
-        return float(value.function_space.mesh.comm.allreduce(local, op=MPI.MIN))
-    return None
-
+from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite, smallest
 
 _NAMES = ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2", "H1")
 
@@ -86,7 +70,7 @@ class HookeanShell:
         """Positive energy for moduli given as numbers, Constants or Functions (a Function by
         its smallest dof value over all ranks, a sufficient check); UFL expressions are
         taken as given."""
-        m = {k: v for k, v in ((k, _smallest(v)) for k, v in self.moduli.items()) if v is not None}
+        m = {k: v for k, v in ((k, smallest(v)) for k, v in self.moduli.items()) if v is not None}
         get = lambda k: m.get(k, 0.0)  # noqa: E731
         for shear, bulk, what in (("E1", "E2", "membrane"), ("F1", "F2", "bending")):
             given = shear in m or bulk in m

@@ -19,9 +19,10 @@ the constructor refuses coefficients outside this set (strictly where η̄ or η
 
 from __future__ import annotations
 
+import dolfinx
 import ufl
 
-from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
+from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite, smallest
 
 _NAMES = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam")
 _NONNEGATIVE = ("eta", "eta_b", "eta_c", "eta_cb", "lam")
@@ -89,12 +90,23 @@ class ViscousSurface:
 
 
 def _check_entropy(c):
-    numbers = {k: float(v) for k, v in c.items() if isinstance(v, (int, float))}
+    """Positive entropy production: viscosities given as numbers, Constants or Functions
+    must be non-negative (a Function by its smallest dof); the couplings' bounds
+    η η_c > η̄² are checked for numbers and scalar Constants (pointwise bounds of
+    Functions and UFL expressions are the user's)."""
+    lowest = {k: m for k, m in ((k, smallest(v)) for k, v in c.items()) if m is not None}
+    numbers = {
+        k: lowest[k]
+        for k, v in c.items()
+        if isinstance(v, (int, float))
+        or (isinstance(v, dolfinx.fem.Constant) and v.value.size == 1)
+    }
     get = lambda k: numbers.get(k, 0.0)  # noqa: E731
     for k in _NONNEGATIVE:
-        if get(k) < 0:
+        if lowest.get(k, 0.0) < 0:
             raise CoefficientError(
-                f"viscosity {k} = {get(k)} < 0 violates positive entropy production"
+                f"viscosity {k} = {lowest[k]} < 0 (its smallest value) violates positive "
+                "entropy production"
             )
     for a, b, bar in (("eta", "eta_c", "eta_bar"), ("eta_b", "eta_cb", "eta_bar_b")):
         if bar in numbers and not get(a) * get(b) > get(bar) ** 2:
