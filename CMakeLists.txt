@@ -11,8 +11,15 @@ set(MPI_ENV
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     OMPI_MCA_rmaps_base_oversubscribe=true PYTHONDONTWRITEBYTECODE=1)
 
+# serial = one MPI rank per test; with pytest-xdist two such processes share the machine's
+# two cores (a file's tests stay in one process, so its module fixtures are built once)
+execute_process(COMMAND ${PYTHON} -c "import xdist" RESULT_VARIABLE NO_XDIST
+                OUTPUT_QUIET ERROR_QUIET)
+if(NO_XDIST EQUAL 0)
+  set(PYTEST_WORKERS -n 2 --dist loadfile)
+endif()
 add_test(NAME pytest-serial
-         COMMAND ${PYTHON} -m pytest -q --color=no tests
+         COMMAND ${PYTHON} -m pytest -q --color=no ${PYTEST_WORKERS} tests
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME pytest-mpi2
          COMMAND ${MPIEXEC} -n 2 ${PYTHON} -m pytest -q --color=no tests

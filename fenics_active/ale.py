@@ -31,9 +31,13 @@ from fenics_active.fields import Projector
 
 
 class TangentialSmoothing:
-    """x ← x + T a for the Function ``x`` (vector Lagrange), as in the module docstring."""
+    """x ← x + T a for the Function ``x`` (vector Lagrange), as in the module docstring.
 
-    def __init__(self, x: dolfinx.fem.Function, options=None):
+    ``fixed``: local node (block) indices that must not move, the nodes of edge conditions
+    and of the surface's boundary (a tangential move would slide them off the place their
+    condition, or the boundary curve, puts them): their a is zero."""
+
+    def __init__(self, x: dolfinx.fem.Function, options=None, fixed=()):
         self.x = x
         V = x.function_space
         self.V = V
@@ -41,6 +45,8 @@ class TangentialSmoothing:
         self.K0 = compat.assemble_matrix_once(ufl.inner(ufl.grad(u), ufl.grad(v)) * ufl.dx)
         imap = V.dofmap.index_map
         self.n_own = imap.size_local
+        fixed = np.unique(np.asarray(fixed, dtype=np.int64))
+        self.fixed = fixed[fixed < self.n_own]
         self.ksp = PETSc.KSP().create(V.mesh.comm)
         self.ksp.setOptionsPrefix("ale_")
         self.ksp.setType("preonly")
@@ -79,11 +85,25 @@ class TangentialSmoothing:
         )
         r0 = T.getOwnershipRange()[0]
         c0 = T.getOwnershipRangeColumn()[0]
-        for i in range(self.n_own):
+        held = np.zeros(self.n_own, dtype=bool)
+        held[self.fixed] = True
+        for i in np.flatnonzero(~held):  # a held node's rows stay empty: T a = 0 there
             for k in range(3):
                 T.setValues([r0 + 3 * i + k], [c0 + 2 * i, c0 + 2 * i + 1], [t1[i, k], t2[i, k]])
         T.assemble()
         return T
+
+    def _hold(self, A, c0):
+        """A held node's rows and columns of A = Tᵀ K0 T are empty: 1 on their diagonal
+        (and a zero right-hand side) gives a = 0 there."""
+        unit = A.createVecLeft()
+        unit.set(0.0)
+        held = (c0 + 2 * self.fixed[:, None] + np.arange(2)).ravel().astype(PETSc.IntType)
+        unit.setValues(held, np.ones(len(held)))
+        unit.assemble()
+        A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        A.setDiagonal(unit, addv=PETSc.InsertMode.ADD_VALUES)
+        unit.destroy()
 
     def _tensor_space(self):
         if not hasattr(self, "_T_space"):
@@ -95,6 +115,7 @@ class TangentialSmoothing:
         """Redistribute; returns the largest nodal move (all ranks)."""
         T = self._basis()
         A = self.K0.PtAP(T)
+        self._hold(A, T.getOwnershipRangeColumn()[0])
         rhs_full = self.K0.createVecLeft()
         xv = compat.petsc_vec(self.x)
         self.K0.mult(xv, rhs_full)

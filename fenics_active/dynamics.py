@@ -138,7 +138,18 @@ class Flow:
             )
         from fenics_active.ale import TangentialSmoothing
 
-        return TangentialSmoothing(self.x)
+        return TangentialSmoothing(self.x, fixed=self._held_nodes())
+
+    def _held_nodes(self) -> np.ndarray:
+        """Local nodes that ALE must leave in place: those of Dirichlet conditions and of the
+        boundary of an open surface."""
+        V, bs = self.x.function_space, self.x.function_space.dofmap.index_map_bs
+        held = [bc.dof_indices()[0] // bs for bc in self.problem.bcs]
+        mesh = V.mesh
+        mesh.topology.create_connectivity(1, 2)
+        edges = dolfinx.mesh.exterior_facet_indices(mesh.topology)
+        held.append(dolfinx.fem.locate_dofs_topological(V, 1, edges))
+        return np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in held]))
 
     def reset(self) -> None:
         """Back to t = 0 with the initial position and time step (parameters are left as

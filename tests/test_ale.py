@@ -69,3 +69,23 @@ def test_flow_jacobian_after_ale_steps(comm):
     flow, history = viscous.cortex_ring(0.4, comm=comm, dt=0.05, t_end=0.1)
     assert flow.steps == 2 and history[-1][1] < history[0][1]  # the ring constricts
     assert _jacobian_check(flow.problem) < 1e-6
+
+
+def test_ale_leaves_constrained_and_boundary_nodes_in_place(comm):
+    """Issue 11: the redistribution slid pinned, symmetry-plane and boundary nodes along
+    the surface. Distort a strip's nodes in its plane and redistribute: the nodes of its
+    conditions and edges stay exactly where they are, the others move."""
+    flow = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm).flow
+    held = flow._held_nodes()
+    x = flow.x.x.array.reshape(-1, 3)
+    x[:, 0] += 0.05 * np.sin(7.0 * x[:, 0]) * np.sin(np.pi * x[:, 1] / x[:, 1].max(initial=1.0))
+    flow.x.x.scatter_forward()
+    before = flow.x.x.array.copy()
+    TangentialSmoothing(flow.x, fixed=held).apply()
+    moved = np.linalg.norm((flow.x.x.array - before).reshape(-1, 3), axis=1)
+    n_own = flow.x.function_space.dofmap.index_map.size_local
+    own_held = held[held < n_own]
+    free = np.setdiff1d(np.arange(n_own), own_held)
+    assert comm.allreduce(len(own_held), op=MPI.SUM) > 0
+    assert comm.allreduce(float(moved[own_held].max(initial=0.0)), op=MPI.MAX) == 0.0
+    assert comm.allreduce(float(moved[free].max(initial=0.0)), op=MPI.MAX) > 1e-4
