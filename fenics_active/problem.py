@@ -183,10 +183,19 @@ class ShellProblem:
         else:
             self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args)
 
+    def _has_rest(self, law) -> bool:
+        """Does the law's edge stiffness pull towards the rest surface? Elastic laws do;
+        in a time-dependent problem a law without a rest state (a fluid membrane: Helfrich)
+        does not: a fluid has no rest shape, so its D penalises the kinks' change over the
+        step (`rate_bending_scale`), not their departure from the first mesh."""
+        return self.state.dt is None or getattr(law, "needs_rest", False)
+
     def bending_scale(self):
-        """D of the edge penalty: Σ of the laws' bending stiffnesses (a number, or a UFL
-        expression when active moments depend on the curvature)."""
-        D = sum(law.bending_scale() for law in self.laws)
+        """D of the edge penalty on the jump against the rest surface: Σ of the bending
+        stiffnesses of the laws with a rest state (`_has_rest`), plus the curvature
+        stiffness of active moments (a number, or a UFL expression when active moments
+        depend on the curvature)."""
+        D = sum(law.bending_scale() for law in self.laws if self._has_rest(law))
         for law in self.laws:
             extra = (
                 law.curvature_stiffness(self.state) if hasattr(law, "curvature_stiffness") else None
@@ -196,12 +205,19 @@ class ShellProblem:
         return D
 
     def rate_bending_scale(self):
-        """Σ η_c/dt of the viscous laws (None in quasi-static problems)."""
+        """D of the edge penalty on the kinks' change over a step (None in quasi-static
+        problems): Σ η_c/dt of the viscous laws and the bending stiffness of the laws
+        without a rest state."""
         scales = [
             law.rate_bending_scale(self.state)
             for law in self.laws
             if hasattr(law, "rate_bending_scale")
         ]
+        fluid = sum(law.bending_scale() for law in self.laws if not self._has_rest(law))
+        if not isinstance(fluid, (int, float)):
+            scales.append(fluid)
+        elif fluid > 0:
+            scales.append(dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(fluid)))
         return sum(scales[1:], scales[0]) if scales else None
 
     def _residual(self, N, md):

@@ -8,6 +8,7 @@ import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 from test_variations import _jacobian_check, _random_field
+from ufl.algorithms.analysis import extract_constants
 
 from fenics_active import entropy, meshes
 from fenics_active.dynamics import Flow
@@ -185,3 +186,23 @@ def test_growth_rate_uses_the_step_taken_and_reset_restores_it():
     run.flow.dt.value = 0.005
     run.flow.reset()
     assert float(run.flow.dt.value) == 0.01
+
+
+def test_fluid_edge_penalty_has_no_memory_of_the_first_mesh(comm):
+    """Issue 11: in a flow, Helfrich's edge stiffness 2κ penalised the kinks' departure from
+    the first mesh (an elastic memory a fluid does not have). It now penalises their change
+    over the step, beside η_c/Δt; elastic laws keep theirs on the rest surface."""
+    fluid = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm).flow
+    kappa = viscous.FLUID["kappa"]
+
+    def scalars(expr):
+        found = extract_constants(expr) if not isinstance(expr, (int, float)) else []
+        return [float(c.value) for c in found if np.asarray(c.value).size == 1]
+
+    def has_2kappa(expr):
+        return any(abs(v - 2 * kappa) <= 1e-14 * kappa for v in scalars(expr))
+
+    assert not has_2kappa(fluid.problem.bending_scale())
+    assert has_2kappa(fluid.problem.rate_bending_scale())
+    elastic = viscous.ModeRun("elastic", 1.5, 4, 0.05, comm=comm).flow
+    assert elastic.problem.bending_scale() != 0
