@@ -128,7 +128,12 @@ CASES = [
         ValueError,
         "quadrature_degree must be a positive integer",
     ),
-    ("unknown membrane method", lambda p: _problem(p, membrane="mitc"), ValueError, "membrane"),
+    (
+        "zero membrane quadrature degree",
+        lambda p: _problem(p, membrane_quadrature_degree=0),
+        ValueError,
+        "membrane_quadrature_degree must be a positive integer",
+    ),
     # coefficients given as Constants and Functions
     (
         "membrane modulus: an infinite Constant",
