@@ -1,4 +1,6 @@
-"""The ``fenics-active`` command: ``fenics-active validate [CASE ...] [--json FILE]``."""
+"""The ``fenics-active`` command: ``fenics-active validate [CASE ...] [--json FILE]``, and
+``fenics-active compare A.json B.json ...`` (the same records from runs on different rank
+counts must agree)."""
 
 from __future__ import annotations
 
@@ -23,7 +25,16 @@ def main(argv=None) -> int:
         choices=("plain", "regge"),
         help="membrane discretisation of the problems that do not choose one",
     )
+    cmp = sub.add_parser(
+        "compare", help="check that validation records (JSON) from different runs agree"
+    )
+    cmp.add_argument("files", nargs="+", help="JSON files of `validate --json`")
+    cmp.add_argument("--rtol", type=float, default=1e-9)
     args, _ = parser.parse_known_args(argv)  # unknown arguments are PETSc options
+    if args.command == "compare":
+        from fenics_active.validation import compare
+
+        return compare(args.files, args.rtol, print)
 
     from fenics_active import io, validation
     from fenics_active.solvers import root_print

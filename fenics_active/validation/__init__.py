@@ -144,3 +144,43 @@ def table(records) -> str:
             f"{r.snes_iterations:4d} {r.wall_s:7.1f}"
         )
     return "\n".join(lines)
+
+
+def _scale(r: dict) -> float:
+    """The scale a record's error is measured in: recovered from its relative error, else
+    |reference|, else |value| (1 if all vanish)."""
+    if r["relative_error"] > 0 and np.isfinite(r["relative_error"]) and r["tolerance"] > 0:
+        return abs(r["value"] - r["reference"]) / r["relative_error"]
+    return abs(r["reference"]) or abs(r["value"]) or 1.0
+
+
+def compare(files, rtol: float = 1e-9, log=print) -> int:
+    """0 if every record of the first JSON file (`validate --json`) has the same value in
+    every other file to ``rtol`` of its scale (`_scale`), and the same records exist in
+    all; 1 otherwise. Prints the largest difference per case and the ranks of each file."""
+    import json
+    import pathlib
+
+    runs = [json.loads(pathlib.Path(f).read_text()) for f in files]
+    keyed = [{(r["case"], r["quantity"]): r for r in run} for run in runs]
+    first, failed, worst = keyed[0], [], {}
+    for other, name in zip(keyed[1:], files[1:], strict=True):
+        missing = set(first) ^ set(other)
+        if missing:
+            failed.append(f"{name}: records differ from {files[0]}: {sorted(missing)[:3]}")
+        for key in set(first) & set(other):
+            a, b = first[key], other[key]
+            diff = abs(a["value"] - b["value"]) / _scale(a)
+            worst[key[0]] = max(worst.get(key[0], 0.0), diff)
+            if not diff <= rtol:
+                failed.append(f"{key[0]} / {key[1]}: {a['value']!r} vs {b['value']!r} ({name})")
+    ranks = ", ".join(
+        f"{f}: {run[0]['ranks'] if run else '?'} ranks" for f, run in zip(files, runs, strict=True)
+    )
+    log(f"compared {len(first)} records ({ranks})")
+    for case, diff in sorted(worst.items()):
+        log(f"  {case:<24} largest relative difference {diff:.2e}")
+    for line in failed:
+        log("DIFFERS " + line)
+    log(f"{'agree' if not failed else 'differ'} to {rtol:g}")
+    return 1 if failed else 0
