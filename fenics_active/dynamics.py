@@ -141,10 +141,19 @@ class Flow:
         return TangentialSmoothing(self.x, fixed=self._held_nodes())
 
     def _held_nodes(self) -> np.ndarray:
-        """Local nodes that ALE must leave in place: those of Dirichlet conditions and of the
-        boundary of an open surface."""
+        """Local nodes that ALE must leave in place: those of edge conditions and of the
+        boundary of an open surface. Point pins (`boundary.Pinned`, no tag) are not held:
+        they remove each step's rigid motions, and holding the three equator pins of
+        cortex-ring stalled its furrow at R = 0.50 (steps halved to 7.8e-4; 0.28 reached
+        with them free)."""
         V, bs = self.x.function_space, self.x.function_space.dofmap.index_map_bs
-        held = [bc.dof_indices()[0] // bs for bc in self.problem.bcs]
+        surface = self.problem.surface
+        held = [
+            bc.dof_indices()[0] // bs
+            for b in self.problem.boundary
+            if getattr(b, "tag", None) is not None
+            for bc in b.dirichlet(V, surface)
+        ]
         mesh = V.mesh
         mesh.topology.create_connectivity(1, 2)
         edges = dolfinx.mesh.exterior_facet_indices(mesh.topology)

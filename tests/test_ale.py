@@ -72,8 +72,8 @@ def test_flow_jacobian_after_ale_steps(comm):
 
 
 def test_ale_leaves_constrained_and_boundary_nodes_in_place(comm):
-    """Issue 11: the redistribution slid pinned, symmetry-plane and boundary nodes along
-    the surface. Distort a strip's nodes in its plane and redistribute: the nodes of its
+    """Issue 11: the redistribution slid symmetry-plane and boundary nodes along the
+    surface. Distort a strip's nodes in its plane and redistribute: the nodes of its edge
     conditions and edges stay exactly where they are, the others move."""
     flow = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm).flow
     held = flow._held_nodes()

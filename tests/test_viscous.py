@@ -64,6 +64,7 @@ def test_entropy_production_is_non_negative_and_active_terms_do_not_dissipate(co
     mesh = state.mesh
     names = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam")
     const = {k: dolfinx.fem.Constant(mesh, 1.0) for k in names}
+    const["eta_bar"].value = const["eta_bar_b"].value = 0.5  # admissible when built
     viscous_law = ViscousSurface(**const)
     active = ActiveSurface(
         dolfinx.fem.Constant(mesh, 1.0),
