@@ -84,8 +84,9 @@ class InteriorPenalty:
     def interior(self, state, moment, v, D, N, dS, D_rate=None):
         """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`).
 
-        ``D`` scales the penalty of the jump against the rest surface, ``D_rate`` (viscous
-        laws, time-dependent runs) that of its change over the step.
+        ``D`` scales the penalty of the jump against the rest surface, ``D_rate``
+        (time-dependent runs: viscous laws and laws without a rest state, see
+        `problem.ShellProblem.rate_bending_scale`) that of its change over the step.
         """
         cur, u = state.cur, state.u
         t_raw = ufl.dot(ufl.grad(cur.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
