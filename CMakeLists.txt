@@ -43,14 +43,14 @@ add_test(NAME validate
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
-# the elastic cases again with the membrane strain interpolated into Regge (issue 9: every
-# case passes with the locking-free membrane as well as with the plain one)
-add_test(NAME validate-regge
+# the elastic cases again with the plain (displacement) membrane strain instead of the
+# default Regge interpolation (issue 9: every case passes with both methods)
+add_test(NAME validate-plain
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
-                 --membrane regge
+                 --membrane plain
                  rollup-moment active-hinge end-shear scordelis-lo slit-annular
                  flat-elastic-dispersion pinched-cylinder pinched-hemisphere snap-arch
-                 --json ${CMAKE_BINARY_DIR}/validation-regge.json
+                 --json ${CMAKE_BINARY_DIR}/validation-plain.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 # every case at its coarse level on 1, 2 and 3 ranks (3 oversubscribed): the records must

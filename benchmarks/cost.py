@@ -61,7 +61,8 @@ def scene(name):
         boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
         from fenics_active.problem import ShellProblem
 
-        return ShellProblem(surface, laws, boundary, quadrature_degree=4), "active hinge"
+        problem = ShellProblem(surface, laws, boundary, 2, quadrature_degree=4, membrane="plain")
+        return problem, "active hinge"
     if name == "koiter-arch-p2":
         return snapthrough.arch_problem(64)[0], "shallow arch, dead load"
     if name == "viscous-helfrich-p2":

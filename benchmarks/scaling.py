@@ -74,7 +74,7 @@ def _timed(f):
 def measure(n, solver):
     """One row: the step of `scordelis_problem(n)` with ``solver`` and its pieces."""
     comm = MPI.COMM_WORLD
-    problem = elastic.scordelis_problem(n, options=SOLVERS[solver])
+    problem = elastic.scordelis_problem(n, options=SOLVERS[solver], membrane="plain")
     problem.set_load_factor(1.0)
     report = problem.solve()
     if not report.converged:

@@ -17,6 +17,8 @@
 # $\bar m^{ij}_a = \zeta_c \Delta\mu\, g^{ij}$ (class UD, the torque of apical constriction),
 # at fixed enclosed volume (the yolk is incompressible). Δμ is ramped from 0 to its final
 # value by load continuation; each step is one SNES solve of the virtual-work residual.
+# The shell is discretised by the package's default for elastic laws: P3 displacements, C0
+# interior-penalty bending and the membrane strain interpolated into Regge (locking-free).
 #
 # Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp).
 # Output in `output/ventral_furrow/`: `ventral_furrow.xdmf` (displacement, mean curvature,
@@ -63,7 +65,11 @@ surface = ellipsoid(A, B, B, h=h, order=2, comm=comm)
 # Elastic sheet: Young's modulus 1 (the unit of stress), Poisson ratio 0.4, thickness 8 µm.
 # The band: |y| < 30 µm on the ventral side, |x| < 200 µm, edges smoothed over 6 and 20 µm.
 # The active moment's scale ζ_c is the one that would bend a flat strip of the shell into a
-# radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1; the ramp goes to Δμ = 3.
+# radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1; the ramp goes to Δμ = 3 (h = 15 µm, 38,131
+# dofs: depth 20.2 µm, 700 s on 2 ranks). `--quick` stops at Δμ = 1: its 30 µm cells do not
+# resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its path folds back (load control stalls
+# there), a mesh artefact that h = 15 does not show. The plain P2 membrane (``degree=2,
+# membrane="plain"``) passes it on the coarse mesh only because it locks, which stiffens it.
 
 # %%
 shell = HookeanShell.koiter(1.0, 0.4, 8.0)
@@ -97,7 +103,7 @@ say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), volume {volume.target:.
 # the inward displacement of the ventral midline point (0, 0, -B), and write the fields.
 
 # %%
-final = 3.0
+final = 1.0 if args.quick else 3.0
 targets = final * (np.linspace(0.25, 1.0, 4) if args.quick else np.linspace(0.1, 1.0, 10))
 output = io.ShellOutput(problem, out / "ventral_furrow.xdmf", delta_mu=activity(problem.state))
 output.write(0.0)

@@ -21,9 +21,10 @@ def main(argv=None) -> int:
     val.add_argument("--list", action="store_true", help="list the cases and stop")
     val.add_argument(
         "--membrane",
-        default="plain",
+        default=None,
         choices=("plain", "regge"),
-        help="membrane discretisation of the problems that do not choose one",
+        help="membrane discretisation of the problems that do not choose one "
+        "(default: the package's, regge for elastic membranes)",
     )
     cmp = sub.add_parser(
         "compare", help="check that validation records (JSON) from different runs agree"

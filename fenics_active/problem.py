@@ -35,27 +35,47 @@ class Measures:
     reference_normal: ufl.core.expr.Expr
 
 
-_DEFAULTS = {"membrane": "plain"}
+# The default method for laws with an elastic membrane (E1, E2), chosen from the
+# work-precision chart (README, "The default method"): P3 C0-IP bending with the membrane
+# strain in Regge_2. Laws without one (fluid, viscous, active only) get P2 with nothing to
+# interpolate, the degree their cases are validated at.
+_DEFAULTS = {"membrane": "regge", "degree": 3}
 
 
 @contextlib.contextmanager
-def method_defaults(membrane: str = "plain"):
-    """Inside, problems that do not choose a membrane discretisation get ``membrane`` (where
-    their laws have an elastic membrane and they ask for no reduced integration):
-    ``fenics-active validate --membrane regge`` runs every case so."""
+def method_defaults(membrane: str | None = None, degree: int | None = None):
+    """Inside, problems that do not choose get ``membrane`` and/or ``degree`` (where their
+    laws have an elastic membrane and, for the membrane, no reduced integration):
+    ``fenics-active validate --membrane plain`` runs every case so."""
     saved = dict(_DEFAULTS)
-    _DEFAULTS["membrane"] = membrane
+    if membrane is not None:
+        _DEFAULTS["membrane"] = membrane
+    if degree is not None:
+        _DEFAULTS["degree"] = degree
     try:
         yield
     finally:
         _DEFAULTS.update(saved)
 
 
+def defaults() -> dict:
+    """The present defaults: {"membrane": ..., "degree": ...} (see `method_defaults`)."""
+    return dict(_DEFAULTS)
+
+
+def _elastic(laws) -> bool:
+    return any(membrane_moduli(law) is not None for law in laws)
+
+
+def default_degree(laws) -> int:
+    """The displacement degree a problem of ``laws`` gets when it does not choose one."""
+    return _DEFAULTS["degree"] if _elastic(laws) else 2
+
+
 def _default_membrane(laws, membrane_quadrature_degree):
     if membrane_quadrature_degree is not None:
         return "plain"
-    has = any(membrane_moduli(law) is not None for law in laws)
-    return _DEFAULTS["membrane"] if has else "plain"
+    return _DEFAULTS["membrane"] if _elastic(laws) else "plain"
 
 
 def _membrane_split(laws, membrane, membrane_quadrature_degree):
@@ -89,14 +109,16 @@ def _membrane_split(laws, membrane, membrane_quadrature_degree):
 
 
 class ShellProblem:
-    """Displacement u in P``degree`` vectors on the surface (quadratic by default).
+    """Displacement u in P``degree`` vectors on the surface.
 
-    P2 membrane-locks on thin curved shells (R/t ≳ 100, benchmarks/results/locking.csv);
-    ``degree=3`` or 4 does not on the cases measured. ``membrane_quadrature_degree``
-    integrates the membrane work with a lower rule (reduced integration): measured to delay
-    P2's locking, not to cure it. ``membrane="regge"`` interpolates the strain of the laws'
-    elastic membrane energy (E1, E2) into the Regge space of degree − 1 (`regge`), which
-    removes membrane locking on triangles."""
+    Defaults (`defaults`): for laws with an elastic membrane (E1, E2) ``degree=3`` and
+    ``membrane="regge"``, the strain of that membrane energy interpolated into the Regge
+    space of degree − 1 (`regge`), which removes membrane locking on triangles (the
+    work-precision chart's choice, README); for other laws P2 and nothing to interpolate.
+    ``membrane="plain"`` keeps the displacement strain: P2 then membrane-locks on thin curved
+    shells (R/t ≳ 100, benchmarks/results/locking.csv), P3 mildly. ``membrane_quadrature_
+    degree`` integrates the plain membrane work with a lower rule (reduced integration):
+    measured to delay P2's locking, not to cure it."""
 
     def __init__(
         self,
@@ -104,7 +126,7 @@ class ShellProblem:
         laws,
         boundary=(),
         loads=(),
-        degree=2,
+        degree=None,
         penalty=None,
         prefix="shell_",
         options=None,
@@ -116,6 +138,9 @@ class ShellProblem:
         membrane_quadrature_degree=None,
         membrane=None,
     ):
+        laws = list(laws)
+        if degree is None:
+            degree = default_degree(laws)
         # UFL's own estimate for these nonlinear integrands is far too high (slow kernels):
         # 2 × the displacement degree is the standard choice for quadratic shells
         if not (isinstance(degree, numbers.Integral) and degree >= 2):

@@ -42,7 +42,8 @@ def _constant(plate, value):
 
 
 def _problem(plate, **kw):
-    args = {"laws": [KOITER], "boundary": [Clamped(flat.LEFT)], **kw}
+    args = {"laws": [KOITER], "boundary": [Clamped(flat.LEFT)], "degree": 2, "membrane": "plain"}
+    args.update(kw)
     return ShellProblem(plate, **args)
 
 

@@ -13,13 +13,15 @@ from fenics_active.problem import ShellProblem
 from geometries import closed, flat
 
 R0, E, NU, H, T = 1.0, 1.0, 0.3, 0.05, 0.02
+# the sphere checks are about the constraints: the P2 plain-membrane forms (cached)
+P2_PLAIN = {"degree": 2, "membrane": "plain"}
 PINS = [Pinned((0, 0, R0)), Pinned((0, 0, -R0), (0, 1)), Pinned((R0, 0, 0), (1,))]
 
 
 def _problem(comm, h):
     surface = closed.sphere(R0, h=h, order=2, comm=comm)
     laws = [HookeanShell.koiter(E, NU, H), ActiveSurface(delta_mu=T, zeta=1.0)]
-    return ShellProblem(surface, laws, boundary=PINS, constraints=[EnclosedVolume()])
+    return ShellProblem(surface, laws, PINS, constraints=[EnclosedVolume()], **P2_PLAIN)
 
 
 def exact_pressure(stretch):

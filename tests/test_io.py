@@ -15,7 +15,7 @@ def test_shell_output_is_readable_after_each_step(comm, tmp_path_factory):
     surface = flat.rectangle(4.0, 1.0, 8, 2, comm=comm)
     active = ActiveSurface(0.0, zeta_c=1.0)
     laws = [HookeanShell.koiter(1e3, 0.3, 0.1), active]
-    problem = ShellProblem(surface, laws, boundary=[Clamped(flat.LEFT)])
+    problem = ShellProblem(surface, laws, [Clamped(flat.LEFT)], degree=2, membrane="plain")
     out = io.ShellOutput(problem, f"{folder}/strip.xdmf")
     dmu = 0.5 * 1e3 * 0.1**3 / (12 * (1 - 0.09))  # half a radian of fold per unit length
     cont = problem.continuation(

@@ -14,7 +14,8 @@ L, B, T, E, P = 1.0, 0.1, 0.01, 1.0e4, 1.0e-6
 def _strip(comm, nx=16):
     loads = [PointForce((L, 0.0, 0.0), (0, 0, P / 2)), PointForce((L, B, 0.0), (0, 0, P / 2))]
     surface = flat.rectangle(L, B, nx, 2, order=1, comm=comm)
-    return ShellProblem(surface, [HookeanShell.koiter(E, 0.0, T)], [Clamped(flat.LEFT)], loads)
+    law = [HookeanShell.koiter(E, 0.0, T)]
+    return ShellProblem(surface, law, [Clamped(flat.LEFT)], loads, degree=2, membrane="plain")
 
 
 def test_point_forces_sum_to_the_applied_force(comm):

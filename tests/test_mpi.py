@@ -53,6 +53,7 @@ def _bent_strip_tip(comm):
         [HookeanShell.koiter(1.2e6, 0.0, 0.1)],
         boundary=[Clamped(flat.LEFT)],
         loads=[LineMoment(flat.RIGHT, -2 * np.pi * 100 / 12)],
+        degree=2,
         quadrature_degree=4,
         prefix="ranks_",
     )

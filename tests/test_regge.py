@@ -126,17 +126,21 @@ def test_regge_ring_is_independent_of_rank_count(comm):
 
 
 def test_method_defaults_reach_problems_that_do_not_choose():
-    """`problem.method_defaults` (``fenics-active validate --membrane regge``): a problem
-    without a ``membrane`` keyword gets the default where its laws have an elastic membrane,
-    and stays plain where they have none or it asks for reduced integration."""
+    """The default method (P3, Regge membrane) and `problem.method_defaults`
+    (``fenics-active validate --membrane plain``): a problem without a ``membrane`` keyword
+    gets the default where its laws have an elastic membrane, and stays plain where they
+    have none or it asks for reduced integration; the degree likewise (P2 without one)."""
     from fenics_active.laws import Helfrich, HookeanShell
-    from fenics_active.problem import _default_membrane, method_defaults
+    from fenics_active.problem import _default_membrane, default_degree, method_defaults
 
     koiter = HookeanShell.koiter(1.0, 0.3, 0.1)
-    with method_defaults("regge"):
+    assert _default_membrane([Helfrich(1.0)], None) == "plain"
+    assert _default_membrane([koiter], 2) == "plain"
+    assert _default_membrane([koiter], None) == "regge"
+    assert (default_degree([koiter]), default_degree([Helfrich(1.0)])) == (3, 2)
+    with method_defaults("plain", degree=4):
         problem, _ = elastic.ring_problem(RING_SLENDERNESS, 16, 2)
-        assert isinstance(problem.operators[0], ReggeMembrane)
-        assert _default_membrane([Helfrich(1.0)], None) == "plain"
-        assert _default_membrane([koiter], 2) == "plain"
-        assert _default_membrane([koiter], None) == "regge"
-    assert _default_membrane([koiter], None) == "plain"
+        assert problem.operators == []
+        assert _default_membrane([koiter], None) == "plain"
+        assert default_degree([koiter]) == 4
+    assert _default_membrane([koiter], None) == "regge"

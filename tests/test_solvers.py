@@ -10,6 +10,7 @@ from fenics_active.boundary import Clamped
 from fenics_active.laws import HookeanShell
 from fenics_active.loads import LineForce, LineMoment
 from fenics_active.problem import ShellProblem
+from fenics_active.regge import ReggeMembrane
 from fenics_active.validation import elastic
 from geometries import flat
 
@@ -46,9 +47,10 @@ def test_explicit_options_do_not_leak_into_the_next_problem(comm):
     law = [HookeanShell.koiter(1.0, 0.0, 0.1)]
     load = [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))]
     extra = {"snes_type": "ksponly", "snes_linesearch_type": "bt"}
-    linear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, prefix="leak_", options=extra)
+    p2 = {"degree": 2, "membrane": "plain", "prefix": "leak_"}
+    linear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, options=extra, **p2)
     assert linear.solver.snes.getType() == "ksponly"
-    nonlinear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, prefix="leak_")
+    nonlinear = ShellProblem(surface, law, [Clamped(flat.LEFT)], load, **p2)
     assert nonlinear.solver.snes.getType() == "newtonls"
     db = PETSc.Options()
     assert db.getString("leak_snes_linesearch_type") == "basic"  # not the earlier bt
@@ -56,6 +58,7 @@ def test_explicit_options_do_not_leak_into_the_next_problem(comm):
 
 
 def test_a_solve_that_does_not_move_says_so(comm):
+    """Also the default method of an elastic shell: P3 with the Regge membrane."""
     surface = flat.rectangle(2.0, 1.0, 2, 1, comm=comm)
     problem = ShellProblem(
         surface,
@@ -63,6 +66,8 @@ def test_a_solve_that_does_not_move_says_so(comm):
         [Clamped(flat.LEFT)],
         [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))],
     )
+    assert problem.V.ufl_element().degree == 3
+    assert isinstance(problem.operators[0], ReggeMembrane)
     problem.set_load_factor(0.0)  # u = 0 is the exact solution
     report = problem.solve()
     assert report.converged and not report.moved
@@ -77,7 +82,7 @@ def test_thin_ring_is_solved_not_stopped_at_zero(comm):
     1e-12, which stopped SNES at u = 0. Judged relatively, Newton solves it. The answer is
     not the reference: P2 C0-IP membrane-locks at this slenderness (w = 0.17 of the exact
     crown deflection on 16 cells; benchmarks/results/locking.csv), shown here too."""
-    w, exact, report = elastic.pinched_ring(1e4, 16)
+    w, exact, report = elastic.pinched_ring(1e4, 16, membrane="plain")
     assert report.history[0] < 1e-12
     assert report.converged and report.moved
     # the round-off floor of the membrane terms (~1e-20 here) lies at 2e-2 |R_0|: Newton
@@ -89,13 +94,13 @@ def test_thin_ring_is_solved_not_stopped_at_zero(comm):
 def test_thin_ring_deflects_to_the_reference_with_quartic_elements(comm):
     """The same R/t = 1e4 ring with P4 cells, which do not lock: Newton, judged relatively,
     reaches the exact crown deflection (measured 7.4e-6 off)."""
-    w, exact, report = elastic.pinched_ring(1e4, 8, degree=4)
+    w, exact, report = elastic.pinched_ring(1e4, 8, degree=4, membrane="plain")
     assert report.history[0] < 1e-12 and report.converged and report.moved
     assert abs(w - exact) / exact < 1e-4
 
 
 def test_thick_ring_matches_the_exact_crown_deflection(comm):
-    w, exact, _ = elastic.pinched_ring(10, 16)
+    w, exact, _ = elastic.pinched_ring(10, 16, membrane="plain")
     assert abs(w - exact) / exact < 5e-3  # measured 4.5e-3 (P2, 16 cells)
 
 
@@ -103,7 +108,7 @@ def test_a_small_step_counts_only_where_the_residual_has_not_grown(comm):
     """SNES types that compute no step (NGMRES) pass step = 0: that once read as converged
     at |R| = 2000 |R_0|. A zero step, or a small step with a grown residual, is not
     convergence; a small step with a smaller residual is (the thin ring's floor, above)."""
-    solver = elastic.ring_problem(1e4, 16, 2)[0].solver
+    solver = elastic.ring_problem(1e4, 16, 2, membrane="plain")[0].solver
     reason = PETSc.SNES.ConvergedReason
     snes = solver.snes
     assert solver._converged(snes, 0, (1.0, 0.0, 1.0)) == reason.CONVERGED_ITERATING

@@ -107,7 +107,9 @@ def test_jacobian_matches_finite_difference_of_residual(comm):
             zeta_c_tilde=0.02,
         ),
     ]
-    problem = ShellProblem(surface, laws, boundary=[Clamped(flat.LEFT)], quadrature_degree=4)
+    problem = ShellProblem(
+        surface, laws, [Clamped(flat.LEFT)], degree=2, quadrature_degree=4, membrane="plain"
+    )
     # a strongly deformed state: bent, stretched and twisted
     problem.u.interpolate(
         lambda x: np.stack(

@@ -110,10 +110,11 @@ def load_cases() -> dict[str, Callable]:
     return CASES
 
 
-def run(names=None, level="full", log=print, membrane="plain") -> list[Record]:
+def run(names=None, level="full", log=print, membrane=None) -> list[Record]:
     """Run the cases ``names`` (default all) at ``level``; problems that do not choose
-    their membrane discretisation use ``membrane`` (`problem.method_defaults`)."""
-    from fenics_active.problem import method_defaults
+    their membrane discretisation use ``membrane`` (`problem.method_defaults`; None: the
+    package's default)."""
+    from fenics_active.problem import defaults, method_defaults
 
     load_cases()
     names = names if names else list(CASES)
@@ -124,8 +125,9 @@ def run(names=None, level="full", log=print, membrane="plain") -> list[Record]:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
     records = []
     with method_defaults(membrane):
+        chosen = defaults()["membrane"]
         for name in names:
-            log(f"== {name} ({level}, membrane {membrane})")
+            log(f"== {name} ({level}, membrane {chosen} where the case does not choose)")
             records += CASES[name](level)
     return records
 

@@ -485,10 +485,11 @@ def pinched_hemisphere_deflection(n: int, degree: int = 3, **method):
 
 @register("pinched-hemisphere")
 def pinched_hemisphere(level: str):
-    """Pinched hemisphere, R/t = 250, P3 C0-IP on 16 × 16 cells per quarter: 0.093467
-    (32 × 32: 0.093520, 0.06 % apart). The literature quotes 0.094 (MacNeal & Harder) and
-    0.0924 (the Kirchhoff–Love value of later studies); the converged P3 value 0.0935 lies
-    0.5 % below the first and 1.2 % above the second, so the check is against 0.094."""
+    """Pinched hemisphere, R/t = 250, P3 C0-IP on 16 × 16 cells per quarter (the default
+    method: Regge membrane 0.093514; plain 0.093467, 32 × 32 plain 0.093520). The
+    literature quotes 0.094 (MacNeal & Harder) and 0.0924 (the Kirchhoff–Love value of later
+    studies); the converged P3 value 0.0935 lies 0.5 % below the first and 1.2 % above the
+    second, so the check is against 0.094."""
     n, tol = (16, 1e-2) if level == "full" else (12, 3e-2)
     w, stats = pinched_hemisphere_deflection(n)
     return [record("pinched-hemisphere", "u_x under the load (P3)", w, 0.094, tol, stats)]
