@@ -42,6 +42,20 @@ def test_rollup_on_24_cells_closes_the_circle_with_a_quadratic_tail(comm):
     assert abs(tip[1]) < 1e-8 * L  # it stayed in its plane
 
 
+def test_user_options_reach_the_solver_and_the_command_line_wins(monkeypatch):
+    """PETSC_OPTIONS and the command line's -PREFIX options override a solver's own (the
+    prefix is cleared first, which once dropped PETSC_OPTIONS: it was silently ignored)."""
+    from fenics_active.solvers.options import apply_options
+
+    monkeypatch.setenv("PETSC_OPTIONS", "-envtest_snes_max_it 7 -envtest_snes_rtol -1 -x 1")
+    monkeypatch.setattr("sys.argv", ["demo.py", "-envtest_snes_rtol", "1e-6", "-envtest_a"])
+    apply_options("envtest_", {"snes_max_it": 25, "snes_rtol": 1e-9})
+    db = PETSc.Options()
+    assert db.getInt("envtest_snes_max_it") == 7
+    assert db.getReal("envtest_snes_rtol") == 1e-6  # the command line after the environment
+    assert db.hasName("envtest_a") and not db.hasName("x")
+
+
 def test_explicit_options_do_not_leak_into_the_next_problem(comm):
     surface = flat.rectangle(2.0, 1.0, 2, 1, comm=comm)
     law = [HookeanShell.koiter(1.0, 0.0, 0.1)]

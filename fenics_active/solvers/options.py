@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 from petsc4py import PETSc
@@ -21,10 +22,35 @@ DEFAULT_OPTIONS = {
 }
 
 
+def _is_value(token: str) -> bool:
+    """A token after an option is its value unless it is the next option (``-1e-8`` is a
+    value)."""
+    if not token.startswith("-"):
+        return True
+    try:
+        float(token)
+        return True
+    except ValueError:
+        return False
+
+
+def user_options(prefix: str) -> list[tuple[str, str]]:
+    """The user's ``-PREFIX...`` options: those of the ``PETSC_OPTIONS`` environment variable,
+    then those of the command line (PETSc's own order: the command line wins)."""
+    found = []
+    for tokens in (os.environ.get("PETSC_OPTIONS", "").split(), sys.argv[1:]):
+        for i, token in enumerate(tokens):
+            if token.startswith("-" + prefix):
+                follows = i + 1 < len(tokens) and _is_value(tokens[i + 1])
+                found.append((token[1:], tokens[i + 1] if follows else ""))
+    return found
+
+
 def apply_options(prefix: str, options: dict) -> None:
-    """``options`` into PETSc's options database under ``prefix``, then the command line's
-    ``-PREFIX...`` arguments over them (petsc4py is initialised by DOLFINx before a script
-    can pass sys.argv to it, so command line options would otherwise be ignored). What an
+    """``options`` into PETSc's options database under ``prefix``, then the user's
+    ``-PREFIX...`` options over them (`user_options`: petsc4py is initialised by DOLFINx
+    before a script can pass sys.argv to it, so command line options would otherwise be
+    ignored, and clearing the prefix below would drop those of ``PETSC_OPTIONS``). What an
     earlier solver left under the prefix is cleared first, so one problem's options never
     leak into the next problem with the same prefix."""
     db = PETSc.Options()
@@ -32,8 +58,5 @@ def apply_options(prefix: str, options: dict) -> None:
         db.delValue(key)
     for key, value in options.items():
         db[prefix + key] = value
-    args = sys.argv[1:]
-    for i, arg in enumerate(args):
-        if arg.startswith("-" + prefix):
-            value = args[i + 1] if i + 1 < len(args) and not args[i + 1].startswith("-") else ""
-            db[arg[1:]] = value
+    for key, value in user_options(prefix):
+        db[key] = value
