@@ -19,7 +19,7 @@ if(NO_XDIST EQUAL 0)
   set(PYTEST_WORKERS -n 2 --dist loadfile)
 endif()
 add_test(NAME pytest-serial
-         COMMAND ${PYTHON} -m pytest -q --color=no ${PYTEST_WORKERS} tests
+         COMMAND ${PYTHON} -m pytest -q --color=no --durations=15 ${PYTEST_WORKERS} tests
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME pytest-mpi2
          COMMAND ${MPIEXEC} -n 2 ${PYTHON} -m pytest -q --color=no tests

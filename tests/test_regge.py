@@ -125,6 +125,18 @@ def test_regge_ring_is_independent_of_rank_count(comm):
     assert np.linalg.norm(crown - serial) <= 1e-9 * np.linalg.norm(serial)
 
 
+def test_regge_problems_share_the_plain_forms(ring):
+    """The Regge problem's residual is the plain problem's UFL with zero membrane moduli,
+    so both use one compiled form (it once compiled a second, membrane-free set); and the
+    zero membrane is no membrane: its law offers none to interpolate again."""
+    from fenics_active.laws.base import membrane_moduli
+
+    problem, _ = ring
+    plain, _ = elastic.ring_problem(RING_SLENDERNESS, 16, 2, membrane="plain")
+    assert problem.residual.signature() == plain.residual.signature()
+    assert [membrane_moduli(law) for law in problem.laws] == [None]
+
+
 def test_method_defaults_reach_problems_that_do_not_choose():
     """The default method (P3, Regge membrane) and `problem.method_defaults`
     (``fenics-active validate --membrane plain``): a problem without a ``membrane`` keyword

@@ -30,6 +30,13 @@ from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite, 
 _NAMES = ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2", "H1")
 
 
+class _Zero(float):
+    """E1, E2 of `HookeanShell.without_membrane`: a zero that stays in the UFL (a Constant)."""
+
+
+_NO_MEMBRANE = _Zero(0.0)
+
+
 class HookeanShell:
     """Hookean shell with moduli E1, E2 (membrane), F1, F2 (bending), G1, G2, K1, K2
     (up-down couplings, class UD) and H1 (normal torque). Moduli that are zero cost nothing."""
@@ -90,15 +97,21 @@ class HookeanShell:
 
     def membrane_moduli(self):
         """(E1, E2) of the membrane energy (zeros where absent), for a problem that
-        discretises that energy itself (`regge.ReggeMembrane`), or None without one."""
-        if "E1" not in self.moduli and "E2" not in self.moduli:
+        discretises that energy itself (`regge.ReggeMembrane`), or None without one (also
+        for the zero membrane `without_membrane` leaves)."""
+        E1, E2 = self.moduli.get("E1"), self.moduli.get("E2")
+        if all(m is None or isinstance(m, _Zero) for m in (E1, E2)):
             return None
-        return self.moduli.get("E1", 0.0), self.moduli.get("E2", 0.0)
+        return E1 or 0.0, E2 or 0.0
 
     def without_membrane(self):
-        """The same law without E1 and E2 (None if nothing is left)."""
-        rest = {k: v for k, v in self.moduli.items() if k not in ("E1", "E2")}
-        return HookeanShell(**rest) if rest else None
+        """The same law with its membrane moduli set to zero, not removed: its residual then
+        has the very UFL of the law itself, so the problem that discretises the membrane
+        elsewhere (`regge`) shares the compiled forms of the plain one (one form per law
+        combination) and pays for the zero membrane terms (≈ 24 of 236 kFlop per P2 cell)."""
+        rest = HookeanShell(**{k: v for k, v in self.moduli.items() if k not in ("E1", "E2")})
+        rest.moduli = {k: _NO_MEMBRANE if k in ("E1", "E2") else v for k, v in self.moduli.items()}
+        return rest
 
     def stresses(self, state) -> Stresses:
         mod = {k: as_ufl(v, state.mesh) for k, v in self.moduli.items()}
