@@ -130,39 +130,157 @@ JIT_OPTIONS = {
 }
 
 
-def clear_orphaned_compilations(max_age_s: float = JIT_OPTIONS["timeout"]) -> list:
-    """Remove the C files of compilations that a killed process left unfinished.
+# A claim (a ``.c`` file without ``.c.cached``) whose files have not changed for this long
+# and whose module no process on this machine has on its command line is orphaned: FFCx
+# generates code for at most ~15 s before it writes the C file, and gcc has the module's
+# name on its command line while it compiles. (A cache shared with compilations on other
+# machines cannot be judged so: set FENICS_ACTIVE_JIT_SHARED=1 to wait out the timeout.)
+ORPHAN_GRACE_S = 120.0
+WATCH_INTERVAL_S = 5.0
+
+
+class StaleClaimError(RuntimeError):
+    """Raised into a process that waits on a claim no process will finish."""
+
+
+def _module_busy(module: str) -> bool:
+    """Has any process on this machine ``module`` on its command line (True where /proc
+    cannot tell)?"""
+    if os.environ.get("FENICS_ACTIVE_JIT_SHARED") or not os.path.isdir("/proc"):
+        return True
+    key = module.encode()
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                if key in f.read():
+                    return True
+        except OSError:  # the process ended meanwhile, or is not ours to read
+            continue
+    return False
+
+
+def orphaned(c_file: str) -> bool:
+    """Is the claim ``c_file`` left by a killed compilation (`ORPHAN_GRACE_S`)?"""
+    import glob
+    import time
+
+    if not os.path.exists(c_file) or os.path.exists(c_file + ".cached"):
+        return False
+    base = c_file[:-2]
+    try:
+        newest = max(os.path.getmtime(f) for f in glob.glob(glob.escape(base) + "*"))
+    except (ValueError, FileNotFoundError):  # finished or removed meanwhile
+        return False
+    return time.time() - newest > ORPHAN_GRACE_S and not _module_busy(os.path.basename(base))
+
+
+def _remove_claim(c_file: str) -> None:
+    for stale in (c_file, c_file[:-2] + ".o"):
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(stale)
+
+
+def clear_orphaned_compilations() -> list:
+    """Remove the claims that killed compilations left in the JIT cache (`orphaned`).
 
     FFCx claims a form by creating its ``.c`` file and marks it done with ``.c.cached``; a
     process killed in between leaves the claim, and every later process that needs the same
-    form waits the whole JIT timeout for it and then fails (seen here: a test run idle for
-    30 minutes behind a benchmark killed mid-compile). A claim older than the timeout
-    cannot belong to a compilation that is still allowed to finish, so it is removed.
-    Runs once on rank 0 at import. Returns the removed paths.
-    """
-    import time
-
+    form would wait the whole JIT timeout (30 min) for it and then fail (seen here: a test
+    run idle for 30 minutes behind a benchmark killed mid-compile). Runs once on rank 0 at
+    import; `form` and `expression_at` also watch the claim they wait on. Returns the
+    removed paths."""
     cache = dolfinx.jit.get_options()["cache_dir"]
     removed = []
     if MPI.COMM_WORLD.rank != 0 or not os.path.isdir(cache):
         return removed
-    now = time.time()
     for name in os.listdir(cache):
         path = os.path.join(cache, name)
-        if not name.endswith(".c") or os.path.exists(path + ".cached"):
-            continue
-        try:
-            if now - os.path.getmtime(path) > max_age_s:
-                for stale in (path, path[:-2] + ".o"):
-                    if os.path.exists(stale):
-                        os.remove(stale)
-                removed.append(path)
-        except FileNotFoundError:  # another process finished or removed it meanwhile
-            continue
+        if name.endswith(".c") and orphaned(path):
+            _remove_claim(path)
+            removed.append(path)
     return removed
 
 
 clear_orphaned_compilations()
+
+
+def _waited_claim(thread_id: int) -> str | None:
+    """The claim the thread waits on: the C file of FFCx's ``get_cached_module`` while in
+    its waiting loop (FFCx 0.9; None elsewhere, and then DOLFINx's timeout applies)."""
+    frame = sys._current_frames().get(thread_id)
+    while frame is not None:
+        code, local = frame.f_code, frame.f_locals
+        if code.co_name == "get_cached_module" and "i" in local and "c_filename" in local:
+            return str(local["c_filename"])
+        frame = frame.f_back
+    return None
+
+
+class _ClaimWatch:
+    """While the calling thread compiles, a watcher looks every `WATCH_INTERVAL_S` at the
+    claim it waits on; orphaned twice running, the claim is removed and `StaleClaimError`
+    raised into the waiting thread (``removed`` names the claim)."""
+
+    def __init__(self):
+        import threading
+
+        self.removed = None
+        self._target = threading.get_ident()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+
+    def _watch(self):
+        import ctypes
+
+        strikes = 0
+        while not self._stop.wait(WATCH_INTERVAL_S):
+            claim = _waited_claim(self._target)
+            strikes = strikes + 1 if claim is not None and orphaned(claim) else 0
+            if strikes == 2:
+                _remove_claim(claim)
+                self.removed = claim
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(
+                    ctypes.c_ulong(self._target), ctypes.py_object(StaleClaimError)
+                )
+                return
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        return False
+
+
+def _compile(build, comm):
+    """``build()`` (a DOLFINx form or Expression) with the claim it may wait on watched: a
+    claim left by a killed compilation is removed, named, and the build retried once. On
+    several ranks only rank 0 compiles and DOLFINx fails every rank alike, so the decision
+    to retry is rank 0's."""
+    for attempt in (0, 1):
+        watch = _ClaimWatch()
+        try:
+            with _without_pass_note(), watch:
+                return build()
+        except RuntimeError as e:
+            # DOLFINx fails every rank of a failed compilation at once; anything else is
+            # not ours to handle (and may have been raised on one rank only)
+            if not isinstance(e, StaleClaimError) and "just-in-time" not in str(e):
+                raise
+            stale = comm.bcast(watch.removed, root=0)
+            if stale is None or attempt == 1:
+                raise
+            if comm.rank == 0:
+                print(
+                    f"fenics_active: removed {stale}, a JIT claim that no process was "
+                    "compiling (left by a killed compilation); compiling it here",
+                    file=sys.stderr,
+                    flush=True,
+                )
 
 
 _PASS_NOTE = b"cc1: note: disable pass rtl-combine"
@@ -195,8 +313,8 @@ def _without_pass_note():
 
 def expression_at(expr, points) -> dolfinx.fem.Expression:
     """A compiled UFL expression at the reference ``points``, with the project's options."""
-    with _without_pass_note():
-        return dolfinx.fem.Expression(expr, points, jit_options=JIT_OPTIONS)
+    comm = ufl.domain.extract_unique_domain(expr).ufl_cargo().comm
+    return _compile(lambda: dolfinx.fem.Expression(expr, points, jit_options=JIT_OPTIONS), comm)
 
 
 def expression(expr, target: dolfinx.fem.Function):
@@ -206,5 +324,5 @@ def expression(expr, target: dolfinx.fem.Function):
 
 def form(ufl_form):
     """Compile a UFL form with the project's JIT options."""
-    with _without_pass_note():
-        return dolfinx.fem.form(ufl_form, jit_options=JIT_OPTIONS)
+    comm = ufl_form.ufl_domain().ufl_cargo().comm
+    return _compile(lambda: dolfinx.fem.form(ufl_form, jit_options=JIT_OPTIONS), comm)

@@ -97,3 +97,68 @@ def test_orphaned_compilation_claims_are_cleared(tmp_path, monkeypatch):
     if compat.MPI.COMM_WORLD.rank == 0:
         assert removed == [str(old)]
         assert not old.exists() and fresh.exists() and done.exists()
+
+
+def test_a_claim_with_a_compiler_on_it_is_not_orphaned(tmp_path, monkeypatch):
+    """A claim is orphaned only if no process on the machine has its module on its command
+    line (gcc has while it compiles) and its files are older than the grace time."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from fenics_active import compat
+
+    claim = tmp_path / "libffcx_forms_busy.c"
+    claim.write_text("")
+    stamp = time.time() - 10
+    os.utime(claim, (stamp, stamp))
+    monkeypatch.setattr(compat, "ORPHAN_GRACE_S", 1.0)
+    cmd = [sys.executable, "-c", "import time; time.sleep(60)", "libffcx_forms_busy.c"]
+    compiler = subprocess.Popen(cmd)
+    try:
+        time.sleep(0.5)
+        assert not compat.orphaned(str(claim))
+    finally:
+        compiler.kill()
+        compiler.wait()
+    assert compat.orphaned(str(claim))
+    monkeypatch.setattr(compat, "ORPHAN_GRACE_S", 60.0)
+    assert not compat.orphaned(str(claim))  # younger than the grace: maybe FFCx at work
+
+
+def test_a_compilation_waiting_on_a_killed_claim_takes_it_over(comm, tmp_path_factory, monkeypatch):
+    """A claim left by a killed compilation (the .c, no .c.cached, no compiler on it) held
+    every process needing that form for the JIT timeout (30 min), then failed it. The
+    waiting process now finds it orphaned, removes and names it, and compiles the form."""
+    import os
+    import random
+    import time
+
+    from fenics_active import compat
+
+    def folder(name):
+        return comm.bcast(str(tmp_path_factory.mktemp(name)) if comm.rank == 0 else None)
+
+    mesh = dolfinx.mesh.create_unit_square(comm, 2, 2)
+    x = ufl.SpatialCoordinate(mesh)
+    a = (ufl.sin(x[0]) + comm.bcast(random.random())) * ufl.dx(domain=mesh)  # in no cache
+    first, cache = folder("jit-first"), folder("jit")
+    dolfinx.fem.form(a, jit_options={**compat.JIT_OPTIONS, "cache_dir": first})
+    (module,) = [f for f in os.listdir(first) if f.endswith(".c")]
+    claim = os.path.join(cache, module)
+    if comm.rank == 0:
+        with open(claim, "w"):
+            pass  # FFCx's claim, as a compilation killed before gcc leaves it
+        stamp = time.time() - 10
+        os.utime(claim, (stamp, stamp))
+    comm.barrier()
+    monkeypatch.setitem(compat.JIT_OPTIONS, "cache_dir", cache)
+    monkeypatch.setattr(compat, "ORPHAN_GRACE_S", 1.0)
+    monkeypatch.setattr(compat, "WATCH_INTERVAL_S", 0.2)
+    start = time.perf_counter()
+    compiled = compat.form(a)
+    assert time.perf_counter() - start < 120
+    assert os.path.exists(claim + ".cached")
+    value = comm.allreduce(dolfinx.fem.assemble_scalar(compiled))
+    assert abs(value - comm.allreduce(dolfinx.fem.assemble_scalar(compat.form(a)))) < 1e-14
