@@ -16,7 +16,6 @@ last good state (already written by the caller's ``on_step``).
 
 from __future__ import annotations
 
-import hashlib
 import time
 from dataclasses import dataclass
 
@@ -24,7 +23,7 @@ import dolfinx
 import numpy as np
 from mpi4py import MPI
 
-from fenics_active import compat, meshes
+from fenics_active import checkpoint, compat, meshes
 from fenics_active.geometry import quality
 from fenics_active.problem import ShellProblem
 
@@ -32,12 +31,6 @@ from fenics_active.problem import ShellProblem
 # below 1e-10 of the step displacement: the viscous operators scale with 1/dt, and their
 # round-off floor lies above the quasi-static solver's absolute tolerance.
 FLOW_OPTIONS = {"snes_rtol": 1e-8, "snes_stol": 1e-10}
-
-
-def _checkpoint_name(path, comm):
-    import pathlib
-
-    return pathlib.Path(f"{path}.rank{comm.rank}of{comm.size}.npz")
 
 
 class MeshQualityError(RuntimeError):
@@ -169,47 +162,34 @@ class Flow:
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
 
     def checkpoint(self, path) -> None:
-        """Write the state (positions, last step, multipliers, time, dt) to ``path``: one
-        ``.npz`` per rank, written to a temporary name and renamed, so a crash never leaves
-        a half-written checkpoint. Restart with the same mesh on the same number of ranks."""
-        comm = self.x.function_space.mesh.comm
-        target = _checkpoint_name(path, comm)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        partial = target.with_suffix(".partial.npz")
-        np.savez(
-            partial,
-            x=self.x.x.array,
-            start=self.x_start.x.array,
-            saved=self.problem.solver.save(),
-            time=self.time,
-            steps=self.steps,
-            dt=float(self.dt.value),
-            mesh_key=self._mesh_key(),
+        """Write the state (positions, last step, multipliers, time, dt) to ``path``.npz
+        (`checkpoint.write`: one file, nodes named by their rest position, renamed into
+        place whole). `restart` reads it on any number of ranks."""
+        saved = self.problem.solver.save()
+        checkpoint.write(
+            path,
+            self.x0,
+            self._state(),
+            {
+                "extras": saved[self.u.x.array.size :],
+                "time": self.time,
+                "steps": self.steps,
+                "dt": float(self.dt.value),
+            },
         )
-        partial.replace(target)
-        comm.barrier()
+
+    def _state(self) -> dict:
+        return {"x": self.x, "start": self.x_start, "step": self.u}
 
     def restart(self, path) -> None:
-        """Continue from a `checkpoint` written by a run of the same set-up."""
-        comm = self.x.function_space.mesh.comm
-        name = _checkpoint_name(path, comm)
-        if not name.exists():
-            raise FileNotFoundError(f"no checkpoint {name} (written on {comm.size} ranks?)")
-        data = np.load(name)
-        if "mesh_key" not in data or str(data["mesh_key"]) != self._mesh_key():
-            raise ValueError(
-                f"checkpoint {name} was written for another mesh, degree or partition than "
-                f"this flow's ({comm.size} ranks): restart with the set-up that wrote it"
-            )
-        self.x.x.array[:] = data["x"]
-        self.x_start.x.array[:] = data["start"]
-        self.problem.solver.restore(data["saved"])
-        self.time, self.steps = float(data["time"]), int(data["steps"])
-        self.dt.value = float(data["dt"])
-
-    def _mesh_key(self) -> str:
-        """A fingerprint of this rank's part of the rest surface (its nodes, in order)."""
-        return hashlib.sha1(np.ascontiguousarray(self.x0.x.array).tobytes()).hexdigest()
+        """Continue from a `checkpoint` written by a run of the same set-up, on any number of
+        ranks (another mesh or degree is refused by name)."""
+        numbers = checkpoint.read(
+            path, self.x0, {"x": self.x, "start": self.x_start, "step": self.u}
+        )
+        self.problem.solver.restore(np.concatenate([self.u.x.array, numbers["extras"]]))
+        self.time, self.steps = float(numbers["time"]), int(numbers["steps"])
+        self.dt.value = float(numbers["dt"])
 
     @property
     def u(self):

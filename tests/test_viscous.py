@@ -168,6 +168,53 @@ def test_flow_restarts_from_a_checkpoint(comm, tmp_path):
         other.flow.restart(path)
 
 
+def _by_node(flow):
+    """Positions gathered to every rank and ordered by rest position (partition-free)."""
+    comm = flow.x.function_space.mesh.comm
+    n = flow.x.function_space.dofmap.index_map.size_local * 3
+    key = np.concatenate(comm.allgather(flow.x0.x.array[:n])).reshape(-1, 3)
+    x = np.concatenate(comm.allgather(flow.x.x.array[:n])).reshape(-1, 3)
+    return x[np.lexsort(np.round(key, 9).T[::-1])]  # rounded: partitions differ in round-off
+
+
+def test_flow_restarts_on_another_number_of_ranks(comm, tmp_path):
+    """A checkpoint of a run on all ranks restarts on one, and one written on one rank
+    restarts on all (on two ranks under pytest-mpi2: 2 → 1 and 1 → 2); the result is that
+    of the uninterrupted run to round-off (the factorisations differ with the partition)."""
+
+    def run(c):
+        return viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=c)
+
+    path = comm.bcast(str(tmp_path / "nm" / "flow"), root=0)
+    straight = run(comm)
+    for _ in range(4):
+        straight.flow.step()
+    reference = _by_node(straight.flow)
+    first = run(comm)
+    for _ in range(2):
+        first.flow.step()
+    first.flow.checkpoint(path + "-all")
+    error = None
+    if comm.rank == 0:  # all ranks -> one rank, and one rank writes for the next part
+        alone = run(MPI.COMM_SELF)
+        alone.flow.restart(path + "-all")
+        alone.flow.checkpoint(path + "-one")  # the state after step 2 again, on one rank
+        for _ in range(2):
+            alone.flow.step()
+        error = np.abs(_by_node(alone.flow) - reference).max()
+    error = comm.bcast(error, root=0)  # asserted on every rank: no rank left waiting
+    print(f"all -> one rank: {error:.2e}")
+    assert error < 1e-10
+    resumed = run(comm)  # one rank -> all ranks
+    resumed.flow.restart(path + "-one")
+    assert resumed.flow.steps == 2
+    for _ in range(2):
+        resumed.flow.step()
+    error = np.abs(_by_node(resumed.flow) - reference).max()
+    print(f"one -> all ranks: {error:.2e}")
+    assert error < 1e-10
+
+
 def test_growth_rate_uses_the_step_taken_and_reset_restores_it():
     """A halved step (here forced) must not halve the measured growth rate σ: `ModeRun.rate`
     divides by the step the flow took, and `Flow.reset` restores the initial Δt (it used
