@@ -285,13 +285,16 @@ class ShellProblem:
     def solve(self) -> solvers.SolveReport:
         return self.solver.solve()
 
-    def continuation(self, set_parameter=None, control=None, log=None):
-        """A `solvers.Continuation` on the load factor (or on ``set_parameter``)."""
+    def continuation(self, set_parameter=None, control=None, log=None, checkpoint=None):
+        """A `solvers.Continuation` on the load factor (or on ``set_parameter``); with
+        ``checkpoint`` (a path) it writes its state there at every target and
+        ``run(..., restart=True)`` continues from it."""
         return solvers.Continuation(
             self.solver,
             set_parameter or self.set_load_factor,
             control or solvers.StepControl(),
             log=log,
+            checkpoint=checkpoint,
         )
 
     def arclength(self, control=None, log=None, prefix=None, options=None):

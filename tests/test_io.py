@@ -2,6 +2,7 @@
 
 import h5py
 import numpy as np
+from mpi4py import MPI
 
 from fenics_active import io, solvers
 from fenics_active.boundary import Clamped
@@ -43,3 +44,32 @@ def test_shell_output_is_readable_after_each_step(comm, tmp_path_factory):
 
     cont.run([0.5, 1.0], on_target=write)
     assert steps == [0.5, 1.0]
+
+
+def test_a_continuation_restarts_from_its_checkpoint(comm, tmp_path_factory):
+    """A quasi-static continuation writes its state at every target; one killed after the
+    second target and restarted from that checkpoint skips what was done (on_target runs
+    only for the rest) and ends where the uninterrupted run ends (1e-12)."""
+    folder = comm.bcast(str(tmp_path_factory.mktemp("ckpt")) if comm.rank == 0 else None)
+    dmu = 0.5 * 1e3 * 0.1**3 / (12 * (1 - 0.09))
+    targets = [0.25, 0.5, 0.75, 1.0]
+
+    def strip(path):
+        surface = flat.rectangle(4.0, 1.0, 8, 2, comm=comm)
+        active = ActiveSurface(0.0, zeta_c=1.0)
+        laws = [HookeanShell.koiter(1e3, 0.3, 0.1), active]
+        problem = ShellProblem(surface, laws, [Clamped(flat.LEFT)], degree=2, membrane="plain")
+        control = solvers.StepControl(initial=0.2, maximum=0.2)
+        set_dmu = lambda s: active.set(s * dmu)  # noqa: E731
+        return problem, problem.continuation(set_dmu, control, checkpoint=path)
+
+    straight, cont = strip(None)
+    cont.run(targets)
+    _, cont = strip(f"{folder}/strip")
+    cont.run(targets[:2])  # "killed" after the second target
+    resumed, cont = strip(f"{folder}/strip")
+    seen = []
+    cont.run(targets, on_target=lambda s, _: seen.append(s), restart=True)
+    assert seen == targets[2:]
+    difference = np.abs(resumed.u.x.array - straight.u.x.array).max()
+    assert comm.allreduce(difference, op=MPI.MAX) <= 1e-12 * np.abs(straight.u.x.array).max()

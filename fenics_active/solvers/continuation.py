@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import dolfinx
 import numpy as np
 
+from fenics_active import checkpoint
 from fenics_active.solvers.newton import NewtonSolver
 from fenics_active.solvers.report import SolveReport
 
@@ -38,6 +40,11 @@ class Continuation:
     exactly; ``on_target(value, report)`` runs there. A diverged step is undone and halved; a
     step that converged within ``easy_iterations`` lets the next one grow. A secant predictor
     extrapolates u from the last two converged states.
+
+    With ``checkpoint`` (a path) the state is written there at every target (`checkpoint`:
+    any number of ranks may read it); ``run(..., restart=True)`` continues from it, skipping
+    the targets reached (their ``on_target`` ran in the run that wrote it), with the same
+    step and predictor, so it ends where an uninterrupted run ends.
     """
 
     solver: NewtonSolver
@@ -45,12 +52,19 @@ class Continuation:
     control: StepControl = field(default_factory=StepControl)
     log: callable = None
     history: list = field(default_factory=list)
+    checkpoint: str | None = None
 
-    def run(self, targets, start: float = 0.0, on_target=None):
+    def run(self, targets, start: float = 0.0, on_target=None, restart: bool = False):
         solver = self.solver
         lam, step = start, self.control.initial
         prev = None  # (parameter, u) of the previous converged state, for the predictor
+        resumed = None
+        if restart:
+            lam, step, prev = self._restart()
+            resumed = lam
         for target in targets:
+            if resumed is not None and target <= resumed + 1e-14 * max(1.0, abs(target)):
+                continue  # reached, with its on_target, by the run that wrote the checkpoint
             while lam < target - 1e-14 * max(1.0, abs(target)):
                 trial = min(lam + step, target)
                 saved = solver.save()
@@ -79,7 +93,50 @@ class Continuation:
                         )
             if on_target is not None:
                 on_target(lam, self.history[-1].report if self.history else None)
+            if self.checkpoint is not None:
+                self._write(lam, step, prev)
         return self.history
+
+    # --- checkpoints: u and the predictor's previous state, by node (`checkpoint`) ---------
+    def _functions(self):
+        u = self.solver.u
+        if not hasattr(self, "_ckpt"):
+            key = dolfinx.fem.Function(u.function_space)
+            key.interpolate(lambda x: x[: key.function_space.dofmap.index_map_bs])
+            self._ckpt = key, dolfinx.fem.Function(u.function_space)
+        key, previous = self._ckpt
+        return key, {"u": u, "previous": previous}
+
+    def _write(self, lam, step, prev):
+        key, functions = self._functions()
+        n = functions["u"].x.array.size
+        state = self.solver.save()
+        before = prev[1] if prev is not None else state
+        functions["previous"].x.array[:] = before[:n]
+        numbers = {
+            "parameter": lam,
+            "step": step,
+            "extras": state[n:],
+            "has_previous": prev is not None,
+        }
+        numbers.update(previous_parameter=prev[0] if prev else lam, previous_extras=before[n:])
+        checkpoint.write(self.checkpoint, key, functions, numbers)
+
+    def _restart(self):
+        if self.checkpoint is None:
+            raise ValueError("restart=True needs the continuation's checkpoint path")
+        key, functions = self._functions()
+        numbers = checkpoint.read(self.checkpoint, key, functions)
+        u, previous = (functions[k].x.array for k in ("u", "previous"))
+        self.solver.restore(np.concatenate([u, numbers["extras"]]))
+        self.set_parameter(float(numbers["parameter"]))
+        prev = None
+        if bool(numbers["has_previous"]):
+            prev = (
+                float(numbers["previous_parameter"]),
+                np.concatenate([previous, numbers["previous_extras"]]),
+            )
+        return float(numbers["parameter"]), float(numbers["step"]), prev
 
     def _say(self, value, report):
         if self.log is not None:
