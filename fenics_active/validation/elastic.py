@@ -127,6 +127,7 @@ def active_hinge(level: str):
             surface,
             laws,
             boundary=[Clamped(flat.LEFT), *plane_strain],
+            degree=2,
             quadrature_degree=QUADRATURE,
         )
         _solve(
@@ -207,6 +208,7 @@ def slit_annular(level: str):
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=[Clamped(flat.BOTTOM)],
         loads=[LineForce(flat.TOP, (0.0, 0.0, q))],
+        degree=2,
         quadrature_degree=QUADRATURE,
     )
     # large steps from the last converged state: 8 steps, 110 SNES iterations at 16 × 100
