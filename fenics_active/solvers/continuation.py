@@ -53,6 +53,7 @@ class Continuation:
     log: callable = None
     history: list = field(default_factory=list)
     checkpoint: str | None = None
+    _ckpt: tuple | None = field(default=None, init=False, repr=False)  # key, previous u
 
     def run(self, targets, start: float = 0.0, on_target=None, restart: bool = False):
         solver = self.solver
@@ -100,7 +101,7 @@ class Continuation:
     # --- checkpoints: u and the predictor's previous state, by node (`checkpoint`) ---------
     def _functions(self):
         u = self.solver.u
-        if not hasattr(self, "_ckpt"):
+        if self._ckpt is None:
             key = dolfinx.fem.Function(u.function_space)
             key.interpolate(lambda x: x[: key.function_space.dofmap.index_map_bs])
             self._ckpt = key, dolfinx.fem.Function(u.function_space)
@@ -118,8 +119,9 @@ class Continuation:
             "step": step,
             "extras": state[n:],
             "has_previous": prev is not None,
+            "previous_parameter": prev[0] if prev else lam,
+            "previous_extras": before[n:],
         }
-        numbers.update(previous_parameter=prev[0] if prev else lam, previous_extras=before[n:])
         checkpoint.write(self.checkpoint, key, functions, numbers)
 
     def _restart(self):
