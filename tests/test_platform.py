@@ -109,12 +109,13 @@ def test_a_claim_with_a_compiler_on_it_is_not_orphaned(tmp_path, monkeypatch):
 
     from fenics_active import compat
 
-    claim = tmp_path / "libffcx_forms_busy.c"
+    module = f"libffcx_forms_busy{os.getpid()}"  # each rank's own: /proc is the machine's
+    claim = tmp_path / f"{module}.c"
     claim.write_text("")
     stamp = time.time() - 10
     os.utime(claim, (stamp, stamp))
     monkeypatch.setattr(compat, "ORPHAN_GRACE_S", 1.0)
-    cmd = [sys.executable, "-c", "import time; time.sleep(60)", "libffcx_forms_busy.c"]
+    cmd = [sys.executable, "-c", "import time; time.sleep(60)", f"{module}.c"]
     compiler = subprocess.Popen(cmd)
     try:
         time.sleep(0.5)
