@@ -6,8 +6,8 @@ vector space V and some numbers. Each node of V is named by where it sits on the
 surface (``key``: a Function of V holding the rest positions, e.g. ``Flow.x0``), which no
 partition changes. `write` gathers the keys and values of the owned nodes to rank 0 and
 writes one ``.npz``, under a temporary name that is then renamed, so a killed run never
-leaves half a checkpoint. `read` finds every local node (owned and ghost) by its key with a
-KD-tree, so no scatter is needed, and refuses a checkpoint whose keys do not all match (a
+leaves half a checkpoint. `read` finds every local node (owned and ghost) by its key (hashed
+into small boxes), so no scatter is needed, and refuses a checkpoint whose keys do not all match (a
 checkpoint of another mesh or degree). Each rank reads the whole file: memory O(global dofs)
 per rank, 24 bytes per node and Function.
 """
