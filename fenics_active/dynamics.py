@@ -113,6 +113,7 @@ class Flow:
         self.min_quality = min_quality
         self.time, self.steps = 0.0, 0
         self._calm = 3  # steps since the last halving of dt
+        self._force = 0.0  # the largest |R| at the start of a step so far (`step`)
         self._quality = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
         self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
         self.history: list[StepRecord] = []
@@ -160,6 +161,7 @@ class Flow:
         self.x.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
+        self._force = 0.0
 
     def checkpoint(self, path) -> None:
         """Write the state (positions, last step, multipliers, time, dt) to ``path``.npz
@@ -175,6 +177,8 @@ class Flow:
                 "time": self.time,
                 "steps": self.steps,
                 "dt": float(self.dt.value),
+                "force": self._force,
+                "calm": self._calm,
             },
         )
 
@@ -190,6 +194,7 @@ class Flow:
         self.problem.solver.restore(np.concatenate([self.u.x.array, numbers["extras"]]))
         self.time, self.steps = float(numbers["time"]), int(numbers["steps"])
         self.dt.value = float(numbers["dt"])
+        self._force, self._calm = float(numbers["force"]), int(numbers["calm"])
 
     @property
     def u(self):
@@ -208,6 +213,11 @@ class Flow:
         previous = solver.save()
         halved = False
         while True:
+            # rtol refers to the largest force imbalance of the run so far: near a steady
+            # state |R_0| falls towards round-off, and rtol |R_0| below the floor (measured:
+            # 1e-8 of |R_0| = 1.2e-5 against a floor of 3e-13) failed every step
+            self._force = max(self._force, solver.residual_norm())
+            solver.scale = self._force
             report = self.problem.solve()
             if report.converged:
                 break

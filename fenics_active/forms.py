@@ -22,6 +22,15 @@ curvature (consistency); the second makes the method symmetric for laws derived 
 energy and vanishes at the exact solution (θ = θ0); the third is the penalty. Edges whose
 rotation is prescribed (clamped, symmetry planes) carry the same three terms with the
 prescribed normal in place of the missing neighbour.
+
+In time-dependent runs the penalty has up to three parts: β D/h_E (θ − θ0) δθ for laws with
+a rest surface, β (η_c + η_cb)/(Δt h_E) (θ − θ_ref) δθ on the kink's change over the step
+(bending viscosities), and β D_f/h_E θ δθ for laws without a rest state (a fluid membrane:
+Helfrich, D_f = 2κ). A fluid has no rest shape, and the smooth surface it approximates has
+no kinks, so its penalty pulls θ towards zero. Penalising only the kinks' change over the
+step leaves the kink modes unstabilised: a Helfrich tube at rest at its exact radius
+(validation case ``helfrich-bending``) then drifted through it with a growing grid-scale
+ripple, and its flow stalled (time step below Δt/64) at t ≈ 16.
 """
 
 from __future__ import annotations
@@ -68,6 +77,15 @@ def _normal_moment(cur, moment, mu, side):
     return ufl.dot(e.T * mu, m * (dual.T * mu))
 
 
+def _kink(jump, rate, angle, D, D_smooth):
+    """The kink measure of the symmetrising term, zero at the exact solution: the change over
+    the step with bending viscosities, the kink itself for laws without a rest state only,
+    else the jump against the rest surface."""
+    if rate is not None:
+        return rate
+    return angle if D is None and D_smooth is not None else jump
+
+
 @dataclass
 class InteriorPenalty:
     """Edge terms of the C0 interior penalty method (see the module docstring).
@@ -81,12 +99,13 @@ class InteriorPenalty:
     symmetric: bool = True
     cell_diameter: object = None  # a DG0 Function (`meshes.cell_diameter`), set by the problem
 
-    def interior(self, state, moment, v, D, N, dS, D_rate=None):
+    def interior(self, state, moment, v, D, N, dS, D_rate=None, D_smooth=None):
         """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`).
 
-        ``D`` scales the penalty of the jump against the rest surface, ``D_rate``
-        (time-dependent runs: viscous laws and laws without a rest state, see
-        `problem.ShellProblem.rate_bending_scale`) that of its change over the step.
+        ``D`` scales the penalty of the jump against the rest surface; in time-dependent
+        runs ``D_rate`` (bending viscosities, `problem.ShellProblem.rate_bending_scale`)
+        that of its change over the step and ``D_smooth`` (laws without a rest state,
+        `problem.ShellProblem.smooth_bending_scale`) that of the kink θ itself.
         """
         cur, u = state.cur, state.u
         t_raw = ufl.dot(ufl.grad(cur.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
@@ -104,14 +123,11 @@ class InteriorPenalty:
         jump = angle - edge_angle(state.rest, N)
         rate = None if D_rate is None else angle - edge_angle(state.ref, N)
         h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
-        return (
-            self._terms(
-                mean_moment, jump if rate is None else rate, u, v, [(D, jump), (D_rate, rate)], h
-            )
-            * dS
-        )
+        penalties = [(D, jump), (D_rate, rate), (D_smooth, angle)]
+        kink = _kink(jump, rate, angle, D, D_smooth)
+        return self._terms(mean_moment, kink, u, v, penalties, h) * dS
 
-    def constrained(self, state, moment, v, D, N, target, ds, D_rate=None):
+    def constrained(self, state, moment, v, D, N, target, ds, D_rate=None, D_smooth=None):
         """Terms on boundary edges whose normal is prescribed: ``target(geom)`` gives the unit
         normal required of the surface ``geom``; the jump is the angle from n to it, minus the
         same angle on the reference surface."""
@@ -127,17 +143,13 @@ class InteriorPenalty:
         rate = None
         if D_rate is not None:
             rate = angle - angle_between(state.ref.n, target(state.ref), tau0)
-        penalties = [(D, jump), (D_rate, rate)]
-        return (
-            self._terms(
-                mean_moment, jump if rate is None else rate, u, v, penalties, self.cell_diameter
-            )
-            * ds
-        )
+        penalties = [(D, jump), (D_rate, rate), (D_smooth, angle)]
+        kink = _kink(jump, rate, angle, D, D_smooth)
+        return self._terms(mean_moment, kink, u, v, penalties, self.cell_diameter) * ds
 
     def _terms(self, mean_moment, jump, u, v, penalties, h):
-        """``jump`` enters the consistency and symmetrising terms: the jump against the rest
-        surface in quasi-static solves, its change over the step in time-dependent ones."""
+        """``jump`` (`_kink`) enters the symmetrising term; ``penalties``: (D, angle) pairs,
+        a pair whose D is None or zero left out."""
         dtheta = ufl.derivative(jump, u, v)
         terms = []
         if mean_moment is not None:

@@ -211,8 +211,9 @@ class ShellProblem:
     def _has_rest(self, law) -> bool:
         """Does the law's edge stiffness pull towards the rest surface? Elastic laws do;
         in a time-dependent problem a law without a rest state (a fluid membrane: Helfrich)
-        does not: a fluid has no rest shape, so its D penalises the kinks' change over the
-        step (`rate_bending_scale`), not their departure from the first mesh."""
+        does not: a fluid has no rest shape, so its D penalises the kinks themselves, the
+        departure from a smooth surface (`smooth_bending_scale`), not their departure from
+        the first mesh."""
         return self.state.dt is None or getattr(law, "needs_rest", False)
 
     def bending_scale(self):
@@ -231,19 +232,22 @@ class ShellProblem:
 
     def rate_bending_scale(self):
         """D of the edge penalty on the kinks' change over a step (None in quasi-static
-        problems): Σ η_c/dt of the viscous laws and the bending stiffness of the laws
-        without a rest state."""
+        problems and without bending viscosities): Σ η_c/dt of the viscous laws."""
         scales = [
             law.rate_bending_scale(self.state)
             for law in self.laws
             if hasattr(law, "rate_bending_scale")
         ]
-        fluid = sum(law.bending_scale() for law in self.laws if not self._has_rest(law))
-        if not isinstance(fluid, (int, float)):
-            scales.append(fluid)
-        elif fluid > 0:
-            scales.append(dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(fluid)))
+        scales = [s for s in scales if not (isinstance(s, (int, float)) and s == 0)]
         return sum(scales[1:], scales[0]) if scales else None
+
+    def smooth_bending_scale(self):
+        """D of the edge penalty on the kinks themselves, against a smooth surface (None in
+        quasi-static problems): the bending stiffness of the laws without a rest state."""
+        fluid = sum(law.bending_scale() for law in self.laws if not self._has_rest(law))
+        if isinstance(fluid, (int, float)):
+            return dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(fluid)) if fluid > 0 else None
+        return fluid
 
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
@@ -254,14 +258,16 @@ class ShellProblem:
         if membrane is not None:
             R += membrane * s.cur.area_ratio * ufl.dx(domain=self.mesh, metadata=self._membrane_md)
         D, D_rate = self.bending_scale(), self.rate_bending_scale()
+        penalties = {"D_rate": D_rate, "D_smooth": self.smooth_bending_scale()}
         if isinstance(D, (int, float)):  # a Constant: new moduli reuse the compiled form
             D = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(D)) if D > 0 else None
         dS = ufl.dS(domain=self.mesh, metadata=md)
-        R += self.penalty.interior(s, st.moment, v, D, N, dS, D_rate)
+        R += self.penalty.interior(s, st.moment, v, D, N, dS, **penalties)
         for b in self.boundary:
             if b.prescribes_rotation:
                 target = lambda geom, b=b: b.target_normal(s, geom)  # noqa: E731
-                R += self.penalty.constrained(s, st.moment, v, D, N, target, ms.ds(b.tag), D_rate)
+                edge = ms.ds(b.tag)
+                R += self.penalty.constrained(s, st.moment, v, D, N, target, edge, **penalties)
         for load in self.loads:
             if hasattr(load, "work"):
                 factor = self.load_factor if getattr(load, "scaled", True) else 1.0
