@@ -124,7 +124,7 @@ def test_flow_jacobian_after_the_mesh_has_moved(comm, kind):
         ("flat-fluid-dispersion", 11),
         ("flat-elastic-dispersion", 11),
         ("cortex-ring", 2),
-        ("helfrich-sphere", 2),
+        ("helfrich-bending", 2),
     ],
 )
 def test_viscous_cases_coarse(case, count):
@@ -238,8 +238,10 @@ def test_growth_rate_uses_the_step_taken_and_reset_restores_it():
 
 def test_fluid_edge_penalty_has_no_memory_of_the_first_mesh(comm):
     """Issue 11: in a flow, Helfrich's edge stiffness 2κ penalised the kinks' departure from
-    the first mesh (an elastic memory a fluid does not have). It now penalises their change
-    over the step, beside η_c/Δt; elastic laws keep theirs on the rest surface."""
+    the first mesh (an elastic memory a fluid does not have). It penalises the kinks
+    themselves (a smooth surface has none; penalising only their change over the step left
+    kink modes unstable: `helfrich-bending`); η_c/Δt stays on the change over the step and
+    elastic laws keep theirs on the rest surface."""
     fluid = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm).flow
     kappa = viscous.FLUID["kappa"]
 
@@ -251,6 +253,7 @@ def test_fluid_edge_penalty_has_no_memory_of_the_first_mesh(comm):
         return any(abs(v - 2 * kappa) <= 1e-14 * kappa for v in scalars(expr))
 
     assert not has_2kappa(fluid.problem.bending_scale())
-    assert has_2kappa(fluid.problem.rate_bending_scale())
+    assert not has_2kappa(fluid.problem.rate_bending_scale())
+    assert has_2kappa(fluid.problem.smooth_bending_scale())
     elastic = viscous.ModeRun("elastic", 1.5, 4, 0.05, comm=comm).flow
     assert elastic.problem.bending_scale() != 0

@@ -14,6 +14,8 @@ fixed q, against the root of the formula at that q.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from mpi4py import MPI
 
@@ -323,11 +325,8 @@ def cortex_ring_case(level: str):
     ]
 
 
-# helfrich-sphere: a passive viscous vesicle (Helfrich γ, κ; viscosities η, η_b, η_c) started
-# as a prolate ellipsoid at fixed enclosed volume; γ > 0 lowers the area until the sphere of
-# that volume is reached, whose bending energy ∫ κ (C_k^k)² dS is 16πκ (paper's convention).
-# The mesh moves by ALE: with Lagrangian motion the discrete energy drives tangential node
-# motion (measured at h = 0.4: cell quality 0.76 -> 0.14 by t = 3.5 and the steps collapse).
+# The vesicle of `benchmarks/cost.py`: a passive viscous vesicle (Helfrich γ, κ; viscosities
+# η, η_b, η_c) started as a prolate ellipsoid at fixed enclosed volume, moved by ALE.
 VESICLE = dict(a=1.0, c=1.4, gamma=1.0, kappa=1.0, eta=1.0, eta_b=1.0, eta_c=0.1)
 
 
@@ -373,23 +372,108 @@ def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
     return flow, history
 
 
-@register("helfrich-sphere")
-def helfrich_sphere(level: str):
-    """The relaxed vesicle: area against the sphere of the same volume (≤ 1e-3) and bending
-    energy against 16πκ (≤ 1e-3 full, h = 0.15; coarse h = 0.3: 5e-2). The energy error is
-    that of second-order geometry itself: a gmsh sphere of second order has ∫(C_k^k)² dS/16π
-    - 1 = -7.3e-2, -3.6e-2, -1.7e-2, -9.8e-3, -4.3e-3 at h = 0.4, 0.3, 0.2, 0.15, 0.1 (rate 2),
-    so the full level does not reach 1e-3 (see the issue note)."""
-    h, t_end, tol = (0.15, 6.0, 1e-3) if level == "full" else (0.3, 4.0, 5e-2)
+# helfrich-bending: a tube of Helfrich fluid (paper's f = γ + κ (C_k^k)², appendix
+# ``PassiveMembrane``) held at fixed length. Per unit length its energy is
+# e(r) = 2π (γ r + κ / r), so the equilibrium radius is r* = √(κ/γ) (the tether radius
+# √(κ_H / 2σ) of the usual convention, κ_H = 2κ, σ = γ) and the tether force is
+# e(r*) = 4π √(γκ). A uniform radial rate ṙ dissipates 2πr [(η + η_b)(ṙ/r)² +
+# (η_c + η_cb)(ṙ/r²)²] per length (v_θ^θ = ṙ/r, Ċ_θ^θ = ∓ṙ/r²), so the radius relaxes by
+# ṙ = −(γ − κ/r²) / ((η + η_b)/r + (η_c + η_cb)/r³), at the rate
+# λ = (2κ/r*³) / ((η + η_b)/r* + (η_c + η_cb)/r*³) near r*.
+# κ_g and C0 do not move r*: the Gaussian curvature of a tube vanishes and C0 adds the
+# constant −8πκC0 to e(r) (it changes the tether force, not the radius). The rate checks
+# the sums η + η_b and η_c + η_cb, not each viscosity.
+TUBE = dict(gamma=1.0, kappa=0.25, eta=1.0, eta_b=1.0, eta_c=0.1, r0=0.6)
+
+
+def tube_exact() -> tuple[float, float]:
+    """(r*, λ) of the tube (see above)."""
+    p = TUBE
+    r = np.sqrt(p["kappa"] / p["gamma"])
+    return r, (2 * p["kappa"] / r**3) / ((p["eta"] + p["eta_b"]) / r + p["eta_c"] / r**3)
+
+
+def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, **flow):
+    """(flow, [(t, mean radius over the nodes)]) of the quarter tube of initial radius r0
+    on ``n`` cells around, one cell long: symmetry planes on all four edges make the uniform
+    tube exact. ALE and Δt = 0.1 by default, and where this falls short is measured (8
+    cells): with Lagrangian nodes the discrete energy moves nodes tangentially and the flow
+    stalls (Δt below Δt/64) at t ≈ 11; with ALE and steps growing to 0.5 it stalls at
+    t ≈ 22.7, and with steps up to 2 the radius leaves 0.49918 for 0.5018 by t = 30.
+    """
+
+    from geometries.curved import cylinder_sector
+
+    p = TUBE
+    comm = comm or MPI.COMM_WORLD
+    length = p["r0"] * np.pi / 2 / n
+    surface = cylinder_sector(p["r0"], length, (0.0, np.pi / 2), n, 1, order=2, comm=comm)
+    planes = [
+        Symmetry(flat.LEFT, 0),
+        Symmetry(flat.RIGHT, 2),
+        Symmetry(flat.BOTTOM, 1),
+        Symmetry(flat.TOP, 1),
+    ]
+    laws = [
+        ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
+        Helfrich(gamma=p["gamma"], kappa=p["kappa"]),
+    ]
+    flow = Flow(
+        surface,
+        laws,
+        dt,
+        boundary=planes,
+        max_dt=max_dt,
+        mesh_motion=flow.pop("mesh_motion", "ale"),
+        **flow,
+    )
+    owned = flow.x.function_space.dofmap.index_map.size_local
+    count = comm.allreduce(owned, op=MPI.SUM)
+    history = []
+
+    def measure(flow, record=None):
+        x = flow.x.x.array.reshape(-1, 3)[:owned]
+        radius = comm.allreduce(np.hypot(x[:, 0], x[:, 2]).sum(), op=MPI.SUM) / count
+        history.append((flow.time, radius))
+
+    measure(flow)
+    flow.run(t_end, on_step=measure, log=log)
+    return flow, history
+
+
+def _relaxation_rate(history, final):
+    """λ = (r_n − r_{n+1}) / (Δt (r_{n+1} − r_∞)) of backward Euler (exact for a linear
+    relaxation whatever Δt) at the first step within 1e-3 r_∞ of the final radius."""
+    for (t0, r0), (t1, r1) in itertools.pairwise(history):
+        if abs(r1 - final) < 1e-3 * final:
+            return (r0 - r1) / ((t1 - t0) * (r1 - final))
+    return np.nan
+
+
+@register("helfrich-bending")
+def helfrich_bending(level: str):
+    """The Helfrich tube (above): relaxed radius against √(κ/γ) (full: 16 cells around,
+    ≤ 1e-3; coarse: 8 cells, 5e-3) and the relaxation rate near it against λ (2e-2: the
+    rate is taken at an amplitude of 1e-3 r*, and at the discrete radius). Before the kinks
+    of a fluid were penalised against zero (`forms`), this flow stalled at t ≈ 9.8."""
+    n, tol = (16, 1e-3) if level == "full" else (8, 5e-3)
     stats = RunStats()
-    flow, history = vesicle(h, t_end=t_end, log=solvers.root_print(MPI.COMM_WORLD))
+    flow, history = tube_radius(n, 15.0, log=solvers.root_print(MPI.COMM_WORLD))
     stats.iterations = sum(r.iterations for r in flow.history)
     stats.dofs = flow.problem.solver.dofs
     stats.stop()
-    _, energy, area = history[-1]
+    radius, rate = tube_exact()
+    final = history[-1][1]
     return [
         record(
-            "helfrich-sphere", "area / area of the sphere of equal volume", area, 1.0, 1e-3, stats
+            "helfrich-bending", "tube radius (exact sqrt(kappa/gamma))", final, radius, tol, stats
         ),
-        record("helfrich-sphere", "bending energy / 16 pi kappa", energy, 1.0, tol, stats),
+        record(
+            "helfrich-bending",
+            "relaxation rate near r* (exact linear rate)",
+            _relaxation_rate(history, final),
+            rate,
+            2e-2,
+            stats,
+        ),
     ]
