@@ -118,6 +118,7 @@ class Flow:
         self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
         self.history: list[StepRecord] = []
         self.smoothing = self._mesh_motion(mesh_motion)
+        self._update_cell_sizes()
 
     def _mesh_motion(self, kind):
         if kind == "lagrangian":
@@ -162,6 +163,7 @@ class Flow:
         self.u.x.array[:] = 0.0
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
         self._force = 0.0
+        self._update_cell_sizes()
 
     def checkpoint(self, path) -> None:
         """Write the state (positions, last step, multipliers, time, dt) to ``path``.npz
@@ -195,6 +197,20 @@ class Flow:
         self.time, self.steps = float(numbers["time"]), int(numbers["steps"])
         self.dt.value = float(numbers["dt"])
         self._force, self._calm = float(numbers["force"]), int(numbers["calm"])
+        self._update_cell_sizes()
+
+    def _update_cell_sizes(self) -> None:
+        """The edge penalty's cell size h_T: the smallest altitude 2|T|/(longest edge) of the
+        cell's vertex triangle at the present position. Cells change size and shape in a
+        flow; the first mesh's diameters weakened the penalty as cells shrank or stretched
+        (measured: a Helfrich tube shrinking to 1/1.5 of its radius lost Newton convergence
+        at t = 3.8; with the present longest edge it lasts to 1/1.5 and fails at 1/2)."""
+        h = self.problem.penalty.cell_diameter
+        vertices = self.x.x.array.reshape(-1, 3)[self.x.function_space.dofmap.list[:, :3]]
+        a, b, c = vertices[:, 0], vertices[:, 1], vertices[:, 2]
+        twice_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        longest = np.linalg.norm(vertices[:, [1, 2, 0]] - vertices, axis=2).max(axis=1)
+        h.x.array[h.function_space.dofmap.list[:, 0]] = twice_area / longest
 
     @property
     def u(self):
@@ -210,7 +226,7 @@ class Flow:
         """One step of the current dt (halved on failure); x advances by Δx."""
         t0 = time.perf_counter()
         solver, dt = self.problem.solver, float(self.dt.value)
-        previous = solver.save()
+        first_dt, previous = dt, solver.save()
         halved = False
         while True:
             # rtol refers to the largest force imbalance of the run so far: near a steady
@@ -229,11 +245,12 @@ class Flow:
                 solver.restore(previous)
                 raise TimeStepError(f"time step below {self.min_dt:g} at t = {self.time:g}")
             solver.restore(previous)
-            self.u.x.array[:] *= 0.5  # the predictor scaled to the shorter step
+            self.u.x.array[:] *= dt / first_dt  # the predictor scaled to the shorter step
             self.dt.value = dt
         self.x.x.array[:] += self.u.x.array
         if self.smoothing is not None:
             self.smoothing.apply()
+        self._update_cell_sizes()
         self.time += dt
         self.steps += 1
         q = self.min_cell_quality()

@@ -14,8 +14,6 @@ fixed q, against the root of the formula at that q.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 from mpi4py import MPI
 
@@ -383,7 +381,7 @@ def vesicle(h, comm=None, dt=0.05, t_end=10.0, log=None):
 # κ_g and C0 do not move r*: the Gaussian curvature of a tube vanishes and C0 adds the
 # constant −8πκC0 to e(r) (it changes the tether force, not the radius). The rate checks
 # the sums η + η_b and η_c + η_cb, not each viscosity.
-TUBE = dict(gamma=1.0, kappa=0.25, eta=1.0, eta_b=1.0, eta_c=0.1, r0=0.6)
+TUBE = dict(gamma=1.0, kappa=0.25, eta=1.0, eta_b=1.0, eta_c=0.1, r0=1.0)
 
 
 def tube_exact() -> tuple[float, float]:
@@ -396,12 +394,11 @@ def tube_exact() -> tuple[float, float]:
 def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, **flow):
     """(flow, [(t, mean radius over the nodes)]) of the quarter tube of initial radius r0
     on ``n`` cells around, one cell long: symmetry planes on all four edges make the uniform
-    tube exact. ALE and Δt = 0.1 by default, and where this falls short is measured (8
-    cells): with Lagrangian nodes the discrete energy moves nodes tangentially and the flow
-    stalls (Δt below Δt/64) at t ≈ 11; with ALE and steps growing to 0.5 it stalls at
-    t ≈ 22.7, and with steps up to 2 the radius leaves 0.49918 for 0.5018 by t = 30.
-    """
-
+    tube exact. Before the fluid's kinks were penalised against zero and the penalty's cell
+    size taken from the present cells (`forms`, `dynamics.Flow`), this flow failed where a
+    long one should not (8 cells): from 1.2 r* it drifted through r* with a growing ripple
+    and stalled at t ≈ 9.8 (ALE) or 11 (Lagrangian); from 1.5 r* Newton failed at t = 3.8.
+    Now it runs from 2 r* with Lagrangian nodes or ALE, Δt = 0.1 or growing to 2."""
     from geometries.curved import cylinder_sector
 
     p = TUBE
@@ -442,20 +439,23 @@ def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, *
 
 
 def _relaxation_rate(history, final):
-    """λ = (r_n − r_{n+1}) / (Δt (r_{n+1} − r_∞)) of backward Euler (exact for a linear
-    relaxation whatever Δt) at the first step within 1e-3 r_∞ of the final radius."""
-    for (t0, r0), (t1, r1) in itertools.pairwise(history):
+    """λ of backward Euler from three successive radii, without r_∞: with e = r − r_∞,
+    e_{n+1} = e_n / (1 + λ Δt_n), so d_n = r_n − r_{n+1} = λ Δt_n e_{n+1} and
+    λ = (d_n Δt_{n+1} / (d_{n+1} Δt_n) − 1) / Δt_{n+1} (exact for a linear relaxation,
+    whatever Δt); taken at the first step within 1e-3 r_∞ of the final radius."""
+    for (t0, r0), (t1, r1), (t2, r2) in zip(history, history[1:], history[2:], strict=False):
         if abs(r1 - final) < 1e-3 * final:
-            return (r0 - r1) / ((t1 - t0) * (r1 - final))
+            dt0, dt1 = t1 - t0, t2 - t1
+            return ((r0 - r1) * dt1 / ((r1 - r2) * dt0) - 1) / dt1
     return np.nan
 
 
 @register("helfrich-bending")
 def helfrich_bending(level: str):
     """The Helfrich tube (above): relaxed radius against √(κ/γ) (full: 16 cells around,
-    ≤ 1e-3; coarse: 8 cells, 5e-3) and the relaxation rate near it against λ (2e-2: the
-    rate is taken at an amplitude of 1e-3 r*, and at the discrete radius). Before the kinks
-    of a fluid were penalised against zero (`forms`), this flow stalled at t ≈ 9.8."""
+    ≤ 1e-3; coarse: 8 cells, 5e-3) and the relaxation rate near it against λ (5e-3: the
+    rate is taken at an amplitude of 1e-3 r*, and at the discrete radius). The tube starts
+    at twice r*, so its cells shrink to half their width on the way."""
     n, tol = (16, 1e-3) if level == "full" else (8, 5e-3)
     stats = RunStats()
     flow, history = tube_radius(n, 15.0, log=solvers.root_print(MPI.COMM_WORLD))
@@ -473,7 +473,7 @@ def helfrich_bending(level: str):
             "relaxation rate near r* (exact linear rate)",
             _relaxation_rate(history, final),
             rate,
-            2e-2,
+            5e-3,
             stats,
         ),
     ]
