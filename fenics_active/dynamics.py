@@ -118,6 +118,7 @@ class Flow:
         self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
         self.history: list[StepRecord] = []
         self.smoothing = self._mesh_motion(mesh_motion)
+        self._altitude0 = self._diameter0 = None  # `_update_cell_sizes`
         self._update_cell_sizes()
 
     def _mesh_motion(self, kind):
@@ -200,17 +201,23 @@ class Flow:
         self._update_cell_sizes()
 
     def _update_cell_sizes(self) -> None:
-        """The edge penalty's cell size h_T: the smallest altitude 2|T|/(longest edge) of the
-        cell's vertex triangle at the present position. Cells change size and shape in a
-        flow; the first mesh's diameters weakened the penalty as cells shrank or stretched
-        (measured: a Helfrich tube shrinking to 1/1.5 of its radius lost Newton convergence
-        at t = 3.8; with the present longest edge it lasts to 1/1.5 and fails at 1/2)."""
-        h = self.problem.penalty.cell_diameter
-        vertices = self.x.x.array.reshape(-1, 3)[self.x.function_space.dofmap.list[:, :3]]
-        a, b, c = vertices[:, 0], vertices[:, 1], vertices[:, 2]
-        twice_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
-        longest = np.linalg.norm(vertices[:, [1, 2, 0]] - vertices, axis=2).max(axis=1)
-        h.x.array[h.function_space.dofmap.list[:, 0]] = twice_area / longest
+        """The edge penalty's cell sizes follow the cells as they change (`forms`): the
+        fluid's smallest altitudes a_T of the present cells, and the first mesh's diameters
+        d_T⁰ scaled by the change of a_T, d_T⁰ a_T/a_T⁰, for the other penalties. Measured
+        on a Helfrich tube relaxing from 2 r* to r* (`helfrich-bending`, 8 cells): with the
+        first mesh's diameters Newton failed at t = 3.8 on the way from 1.5 r*; with d_T⁰
+        a_T/a_T⁰ for the fluid too, steps growing to Δt = 2 left r* by 4 % by t = 30, and
+        from 4 r* the flow stalled at t = 6.1."""
+        penalty = self.problem.penalty
+        altitude = meshes.smallest_altitudes(
+            self.x.x.array.reshape(-1, 3), self.x.function_space.dofmap.list
+        )
+        if self._altitude0 is None:
+            self._altitude0 = altitude
+            self._diameter0 = penalty.cell_diameter.x.array.copy()
+        cells = penalty.cell_diameter.function_space.dofmap.list[:, 0]
+        penalty.cell_diameter.x.array[cells] = self._diameter0[cells] * altitude / self._altitude0
+        penalty.cell_height.x.array[cells] = altitude
 
     @property
     def u(self):

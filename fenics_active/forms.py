@@ -25,12 +25,15 @@ prescribed normal in place of the missing neighbour.
 
 In time-dependent runs the penalty has up to three parts: β D/h_E (θ − θ0) δθ for laws with
 a rest surface, β (η_c + η_cb)/(Δt h_E) (θ − θ_ref) δθ on the kink's change over the step
-(bending viscosities), and β D_f/h_E θ δθ for laws without a rest state (a fluid membrane:
+(bending viscosities), and β D_f/a_E θ δθ for laws without a rest state (a fluid membrane:
 Helfrich, D_f = 2κ). A fluid has no rest shape, and the smooth surface it approximates has
-no kinks, so its penalty pulls θ towards zero. Penalising only the kinks' change over the
-step leaves the kink modes unstabilised: a Helfrich tube at rest at its exact radius
-(validation case ``helfrich-bending``) then drifted through it with a growing grid-scale
-ripple, and its flow stalled (time step below Δt/64) at t ≈ 16.
+no kinks, so its penalty pulls θ towards zero; penalising only their change over the step
+left kink modes unstabilised (a Helfrich tube, validation case ``helfrich-bending``, drifted
+through its exact radius with a growing grid-scale ripple and its flow stalled at t ≈ 10).
+A fluid has no in-plane shear stiffness either, so its penalty is scaled by the cells'
+smallest altitudes a_E = 2|T|/(longest edge), which follow the cells as they shrink and
+flatten (`dynamics.Flow`); the other two keep the diameters they are validated with, scaled
+by the change of a_E.
 """
 
 from __future__ import annotations
@@ -98,6 +101,7 @@ class InteriorPenalty:
     beta: float = 10.0
     symmetric: bool = True
     cell_diameter: object = None  # a DG0 Function (`meshes.cell_diameter`), set by the problem
+    cell_height: object = None  # DG0 smallest altitudes (`meshes.cell_heights`), flows only
 
     def interior(self, state, moment, v, D, N, dS, D_rate=None, D_smooth=None):
         """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`).
@@ -122,10 +126,10 @@ class InteriorPenalty:
         angle = edge_angle(cur, N)
         jump = angle - edge_angle(state.rest, N)
         rate = None if D_rate is None else angle - edge_angle(state.ref, N)
-        h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
-        penalties = [(D, jump), (D_rate, rate), (D_smooth, angle)]
+        h, a = ((f("+") + f("-")) / 2 for f in self._sizes())
+        penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
-        return self._terms(mean_moment, kink, u, v, penalties, h) * dS
+        return self._terms(mean_moment, kink, u, v, penalties) * dS
 
     def constrained(self, state, moment, v, D, N, target, ds, D_rate=None, D_smooth=None):
         """Terms on boundary edges whose normal is prescribed: ``target(geom)`` gives the unit
@@ -143,20 +147,26 @@ class InteriorPenalty:
         rate = None
         if D_rate is not None:
             rate = angle - angle_between(state.ref.n, target(state.ref), tau0)
-        penalties = [(D, jump), (D_rate, rate), (D_smooth, angle)]
+        h, a = self._sizes()
+        penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
-        return self._terms(mean_moment, kink, u, v, penalties, self.cell_diameter) * ds
+        return self._terms(mean_moment, kink, u, v, penalties) * ds
 
-    def _terms(self, mean_moment, jump, u, v, penalties, h):
-        """``jump`` (`_kink`) enters the symmetrising term; ``penalties``: (D, angle) pairs,
-        a pair whose D is None or zero left out."""
+    def _sizes(self):
+        """(h_T, a_T): the diameters of the elastic and viscous penalties, and the smallest
+        altitudes of the fluid's (the diameters where no altitudes are set)."""
+        return self.cell_diameter, self.cell_height or self.cell_diameter
+
+    def _terms(self, mean_moment, jump, u, v, penalties):
+        """``jump`` (`_kink`) enters the symmetrising term; ``penalties``: (D, angle, h)
+        triples, a triple whose D is None or zero left out."""
         dtheta = ufl.derivative(jump, u, v)
         terms = []
         if mean_moment is not None:
             terms.append(mean_moment * dtheta)
             if self.symmetric:
                 terms.append(ufl.derivative(mean_moment, u, v) * jump)
-        for D, angle in penalties:
+        for D, angle, h in penalties:
             if D is not None and not (isinstance(D, (int, float)) and D <= 0):
                 terms.append(self.beta * D / h * angle * dtheta)
         return _sum(terms) if terms else 0 * dtheta

@@ -233,6 +233,23 @@ def position(mesh) -> dolfinx.fem.Function:
     return X
 
 
+def smallest_altitudes(points: np.ndarray, cell_nodes: np.ndarray) -> np.ndarray:
+    """2|T|/(longest edge) of each cell's vertex triangle: ``points`` (nodes, 3), the
+    vertices being the first three of each row of ``cell_nodes``."""
+    vertices = points[cell_nodes[:, :3]]
+    a, b, c = vertices[:, 0], vertices[:, 1], vertices[:, 2]
+    twice_area = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    return twice_area / np.linalg.norm(vertices[:, [1, 2, 0]] - vertices, axis=2).max(axis=1)
+
+
+def cell_heights(mesh) -> dolfinx.fem.Function:
+    """The cells' smallest altitudes (`smallest_altitudes`) as a DG0 Function."""
+    Q = dolfinx.fem.functionspace(mesh, ("Discontinuous Lagrange", 0))
+    a = dolfinx.fem.Function(Q, name="a")
+    a.x.array[Q.dofmap.list[:, 0]] = smallest_altitudes(mesh.geometry.x, mesh.geometry.dofmap)
+    return a
+
+
 def cell_diameter(mesh) -> dolfinx.fem.Function:
     """Cell diameters (longest vertex distance) as a DG0 Function.
 

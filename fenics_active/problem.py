@@ -173,6 +173,8 @@ class ShellProblem:
         self.penalty = penalty or InteriorPenalty()
         if self.penalty.cell_diameter is None:
             self.penalty.cell_diameter = meshes.cell_diameter(mesh)
+        if self.penalty.cell_height is None and dt is not None:
+            self.penalty.cell_height = meshes.cell_heights(mesh)
         md = {"quadrature_degree": quadrature_degree}
         self._membrane_md = None
         if (

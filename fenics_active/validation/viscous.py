@@ -394,11 +394,12 @@ def tube_exact() -> tuple[float, float]:
 def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, **flow):
     """(flow, [(t, mean radius over the nodes)]) of the quarter tube of initial radius r0
     on ``n`` cells around, one cell long: symmetry planes on all four edges make the uniform
-    tube exact. Before the fluid's kinks were penalised against zero and the penalty's cell
-    size taken from the present cells (`forms`, `dynamics.Flow`), this flow failed where a
-    long one should not (8 cells): from 1.2 r* it drifted through r* with a growing ripple
+    tube exact. Before the fluid's kinks were penalised against zero, with the penalty's cell
+    size taken from the present cells' altitudes (`forms`, `dynamics.Flow`), this flow failed
+    where a long one should not (8 cells): from 1.2 r* it drifted through r* with a ripple
     and stalled at t ≈ 9.8 (ALE) or 11 (Lagrangian); from 1.5 r* Newton failed at t = 3.8.
-    Now it runs from 2 r* with Lagrangian nodes or ALE, Δt = 0.1 or growing to 2."""
+    Now it runs from 2 r* with Lagrangian nodes or ALE, Δt = 0.1 or growing to 2; from
+    4 r* (cells flattened 4 : 1 on the way) it still stalls, at t = 8."""
     from geometries.curved import cylinder_sector
 
     p = TUBE
