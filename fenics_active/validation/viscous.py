@@ -42,9 +42,13 @@ FLUID = dict(
     zeta_c_tilde=-0.3,
 )
 # S2: all Hookean moduli of classes 0 and UD. The formula is the linear theory about a
-# stress-free sheet; the active tension ζΔμ must stay small against E (here ≤ 0.04 E): at
-# ζΔμ = 2E (an earlier choice) the large-deformation law (t̄ = S/J) stiffens the in-plane
-# response to E + ζΔμ and the K/E coupling term was 7 % off.
+# stress-free sheet, and Δμ stays ≤ 3 here ((ζ' + ζ̃)Δμ ≤ 0.1 E) for this reason, measured
+# on 32 cells at A = 1e-3 L, Δμ = 150 (ζΔμ = 2E, the earlier choice that was 7 % off): a
+# uniform tension adds no in-plane stiffness (ζ alone: σ within 1e-5 of the formula at
+# q = 1, 2, 3). The curvature-dependent tensions ζ', ζ̃ turn curvature into in-plane strain,
+# ε ≈ (ζ' + ζ̃)Δμ C/E, with a gain of 3 at ζ'Δμ = 3E: 2 % strain for a height mode that is
+# itself linear, so the rate is off by O(ε) (ζ' alone, q = 2: 12 %, 4.1 %, 0.6 % at
+# A = 3e-3, 1e-3, 1e-4 L; at 1e-4 what is left is the mesh's, 0.5 % on 64 cells).
 ELASTIC = dict(
     E1=10.0,
     E2=5.0,
