@@ -34,6 +34,18 @@ foreach(demo ${DEMOS})
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# a demo killed with SIGKILL mid-run and restarted from its checkpoint, on the same and on
+# another number of ranks, against a run left alone (scripts/kill_restart.py)
+foreach(ranks "2;2" "2;1" "1;2")
+  list(GET ranks 0 before)
+  list(GET ranks 1 after)
+  add_test(NAME demo-restart-${before}-${after}
+           COMMAND ${PYTHON} scripts/kill_restart.py demos/apical_constriction_sheet.py
+                   --before ${before} --after ${after} --key torque --column fold_angle
+                   --rtol 1e-12 --mpiexec ${MPIEXEC} --out ${CMAKE_BINARY_DIR}/demo-restart
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()
+
 # the validation registry at the issue's tolerances, on two ranks, with its JSON record
 add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate

@@ -19,7 +19,9 @@
 #
 # Run: `mpirun -n 2 python demos/apical_constriction_sheet.py [--quick] [--tension 0.5]`.
 # Output in `output/apical_constriction_sheet/`: XDMF series, CSV (fold angle against
-# activity, with the exact hinge), PNG of the final fold coloured by Δμ.
+# activity, with the exact hinge), PNG of the final fold coloured by Δμ. The state is
+# checkpointed at every target; `--restart` continues a killed run there, on any number of
+# ranks.
 
 # %%
 import argparse
@@ -40,6 +42,9 @@ parser = argparse.ArgumentParser(description="a band of active torque folds a sh
 parser.add_argument("--quick", action="store_true")
 parser.add_argument("--tension", type=float, default=0.0, help="ζ/ζ_c of the band")
 parser.add_argument("--out", default="output/apical_constriction_sheet")
+parser.add_argument(
+    "--restart", action="store_true", help="continue a killed run from its last checkpoint"
+)
 args, _ = parser.parse_known_args()
 comm = MPI.COMM_WORLD
 say = solvers.root_print(comm)
@@ -72,9 +77,12 @@ say(f"{problem.solver.dofs} dofs on {comm.size} rank(s)")
 # %%
 torque_max = 0.5 * F
 output = io.ShellOutput(
-    problem, out / "apical_constriction_sheet.xdmf", delta_mu=activity(problem.state)
+    problem,
+    out / "apical_constriction_sheet.xdmf",
+    delta_mu=activity(problem.state),
+    append=args.restart,
 )
-rows = []
+rows = io.read_csv(out / "apical_constriction_sheet.csv", comm) if args.restart else []
 
 
 def fold_angle():
@@ -84,6 +92,7 @@ def fold_angle():
 
 
 def on_target(value, report):
+    rows[:] = [row for row in rows if row["torque"] != value]  # a killed run may have written it
     theta, exact = fold_angle(), w * value / F
     rows.append(
         {
@@ -107,8 +116,9 @@ continuation = problem.continuation(
     set_parameter=activity.set,
     log=say,
     control=solvers.StepControl(initial=0.1 * torque_max, maximum=0.25 * torque_max),
+    checkpoint=out / "checkpoint",
 )
-continuation.run(targets, on_target=on_target)
+continuation.run(targets, on_target=on_target, restart=args.restart)
 
 # %%
 plotting.snapshot(

@@ -23,7 +23,9 @@
 # Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp).
 # Output in `output/ventral_furrow/`: `ventral_furrow.xdmf` (displacement, mean curvature,
 # t̄, m̄ and Δμ per step, for ParaView: *Warp By Vector* with the displacement),
-# `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png`.
+# `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png`. The
+# state is checkpointed at every target; `--restart` continues a killed run from there, on
+# any number of ranks.
 
 # %%
 import argparse
@@ -44,6 +46,9 @@ from geometries import ellipsoid
 parser = argparse.ArgumentParser(description="ventral furrow invagination")
 parser.add_argument("--quick", action="store_true", help="coarse mesh, short ramp")
 parser.add_argument("--out", default="output/ventral_furrow")
+parser.add_argument(
+    "--restart", action="store_true", help="continue a killed run from its last checkpoint"
+)
 args, _ = parser.parse_known_args()
 comm = MPI.COMM_WORLD
 say = solvers.root_print(comm)
@@ -105,12 +110,16 @@ say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), volume {volume.target:.
 # %%
 final = 1.0 if args.quick else 3.0
 targets = final * (np.linspace(0.25, 1.0, 4) if args.quick else np.linspace(0.1, 1.0, 10))
-output = io.ShellOutput(problem, out / "ventral_furrow.xdmf", delta_mu=activity(problem.state))
-output.write(0.0)
-rows = []
+output = io.ShellOutput(
+    problem, out / "ventral_furrow.xdmf", delta_mu=activity(problem.state), append=args.restart
+)
+if not args.restart:
+    output.write(0.0)
+rows = io.read_csv(out / "ventral_furrow.csv", comm) if args.restart else []
 
 
 def on_target(value, report):
+    rows[:] = [row for row in rows if row["activity"] != value]  # a killed run may have written it
     depth = problem.evaluate((0.0, 0.0, -B))[2]
     rows.append(
         {
@@ -129,9 +138,12 @@ def on_target(value, report):
 
 
 continuation = problem.continuation(
-    set_parameter=activity.set, log=say, control=solvers.StepControl(initial=0.1, maximum=0.25)
+    set_parameter=activity.set,
+    log=say,
+    control=solvers.StepControl(initial=0.1, maximum=0.25),
+    checkpoint=out / "checkpoint",
 )
-continuation.run(targets, on_target=on_target)
+continuation.run(targets, on_target=on_target, restart=args.restart)
 
 # %% [markdown]
 # ## The final shape

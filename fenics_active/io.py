@@ -45,10 +45,16 @@ class XDMFSeries:
     (DOLFINx 0.9 flushes HDF5 only on close).
     """
 
-    def __init__(self, mesh, filename: str | pathlib.Path):
+    def __init__(self, mesh, filename: str | pathlib.Path, append: bool = False):
+        """``append``: continue the series a killed run left (a restart) instead of
+        starting a new one."""
         self.filename = pathlib.Path(filename)
         self.comm = mesh.comm
         prepare_folder(self.filename, self.comm)
+        if append:
+            if not self.comm.bcast(self.filename.exists() if self.comm.rank == 0 else None):
+                raise OutputError(f"no series {self.filename} to continue (run without restart)")
+            return
         with dolfinx.io.XDMFFile(self.comm, str(self.filename), "w") as f:
             f.write_mesh(mesh)
 
@@ -75,7 +81,7 @@ class ShellOutput:
     the displacement is interpolated, the cell-wise quantities are L2-projected.
     """
 
-    def __init__(self, problem, filename, delta_mu=None):
+    def __init__(self, problem, filename, delta_mu=None, append=False):
         from fenics_active import fields as fl
 
         mesh, cur = problem.mesh, problem.state.cur
@@ -93,7 +99,7 @@ class ShellOutput:
             self.expressions["delta_mu"] = (delta_mu, self.scalar)
         self.projectors = [fl.Projector(e, V, name) for name, (e, V) in self.expressions.items()]
         self.u_out = dolfinx.fem.Function(self.vector, name="displacement")
-        self.series = XDMFSeries(mesh, filename)
+        self.series = XDMFSeries(mesh, filename, append)
 
     def write(self, t: float) -> None:
         self.u_out.interpolate(self.problem.u)
@@ -111,6 +117,20 @@ def write_csv(filename, rows: list[dict], comm: MPI.Comm = MPI.COMM_WORLD) -> No
         w = csv.DictWriter(f, fieldnames=names, restval="")
         w.writeheader()
         w.writerows(rows)
+
+
+def read_csv(filename, comm: MPI.Comm = MPI.COMM_WORLD) -> list[dict]:
+    """The rows `write_csv` wrote, numbers as floats, on every rank ([] if no file)."""
+    rows = None
+    if comm.rank == 0:
+        path = pathlib.Path(filename)
+        rows = []
+        if path.exists():
+            with path.open(newline="") as f:
+                rows = [
+                    {k: float(v) for k, v in row.items() if v != ""} for row in csv.DictReader(f)
+                ]
+    return comm.bcast(rows, root=0)
 
 
 def write_json(filename, data, comm: MPI.Comm = MPI.COMM_WORLD) -> None:

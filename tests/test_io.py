@@ -2,6 +2,7 @@
 
 import h5py
 import numpy as np
+import pytest
 from mpi4py import MPI
 
 from fenics_active import io, solvers
@@ -73,3 +74,24 @@ def test_a_continuation_restarts_from_its_checkpoint(comm, tmp_path_factory):
     assert seen == targets[2:]
     difference = np.abs(resumed.u.x.array - straight.u.x.array).max()
     assert comm.allreduce(difference, op=MPI.MAX) <= 1e-12 * np.abs(straight.u.x.array).max()
+
+
+def test_a_restarted_series_continues_the_killed_one(comm, tmp_path_factory):
+    """`append=True` adds to the series a killed run left (the demos' ``--restart``), keeps
+    what it holds, and refuses a series that is not there; `read_csv` gives back the rows."""
+    folder = comm.bcast(str(tmp_path_factory.mktemp("append")) if comm.rank == 0 else None)
+    surface = flat.rectangle(4.0, 1.0, 4, 1, comm=comm)
+    laws = [HookeanShell.koiter(1e3, 0.3, 0.1), ActiveSurface(0.0, zeta_c=1.0)]  # as above
+    problem = ShellProblem(surface, laws, [Clamped(flat.LEFT)], degree=2, membrane="plain")
+    io.ShellOutput(problem, f"{folder}/s.xdmf").write(0.0)
+    io.ShellOutput(problem, f"{folder}/s.xdmf", append=True).write(1.0)
+    comm.barrier()
+    if comm.rank == 0:
+        with h5py.File(f"{folder}/s.h5", "r") as h5:
+            assert len(h5["Function/displacement"]) == 2
+    with pytest.raises(io.OutputError, match="no series"):
+        io.ShellOutput(problem, f"{folder}/missing.xdmf", append=True)
+    io.write_csv(f"{folder}/r.csv", [{"a": 0.5, "b": 2.0}, {"a": 1.0}], comm)
+    comm.barrier()
+    assert io.read_csv(f"{folder}/r.csv", comm) == [{"a": 0.5, "b": 2.0}, {"a": 1.0}]
+    assert io.read_csv(f"{folder}/none.csv", comm) == []
