@@ -131,6 +131,21 @@ def test_a_small_step_counts_only_where_the_residual_has_not_grown(comm):
     assert solver._converged(snes, 3, (1.0, 1e-12, 0.5)) == reason.CONVERGED_SNORM_RELATIVE
 
 
+def test_a_small_step_of_an_accelerated_iteration_is_not_convergence(comm):
+    """Anderson over Newton once "converged" the roll-up on a small step at |R| = 0.12 |R_0|:
+    only Newton's own small steps (newtonls, newtontr) count."""
+    solver = elastic.ring_problem(1e4, 16, 2, membrane="plain")[0].solver
+    reason = PETSc.SNES.ConvergedReason
+    snes = solver.snes
+    snes.setType("anderson")
+    try:
+        assert solver._converged(snes, 0, (1.0, 0.0, 1.0)) == reason.CONVERGED_ITERATING
+        assert solver._converged(snes, 3, (1.0, 1e-12, 0.12)) == reason.CONVERGED_ITERATING
+    finally:
+        snes.setType("newtonls")
+    assert solver._converged(snes, 3, (1.0, 1e-12, 0.12)) == reason.CONVERGED_SNORM_RELATIVE
+
+
 @pytest.mark.parametrize("degree", [1, 0, 2.5])
 def test_displacement_degree_below_two_is_refused(degree):
     surface = flat.rectangle(1.0, 1.0, 1, 1)

@@ -12,6 +12,8 @@ from fenics_active import compat
 from fenics_active.solvers.options import DEFAULT_OPTIONS, apply_options
 from fenics_active.solvers.report import SolveReport
 
+_NEWTON_TYPES = ("newtonls", "newtontr")  # whose small steps mean convergence
+
 
 class NewtonSolver:
     """Newton's method on F(u; v) = 0 with Dirichlet conditions ``bcs``.
@@ -69,9 +71,12 @@ class NewtonSolver:
             return reason.CONVERGED_FNORM_ABS
         if it > 0 and fnorm <= rtol * (self.scale or self._r0):
             return reason.CONVERGED_FNORM_RELATIVE
-        # a small step counts only where the residual has not grown (SNES types that do
-        # not compute the step pass 0: measured, NGMRES then "converged" at |R| = 2000 |R_0|)
-        if it > 0 and 0 < step <= stol * xnorm and fnorm <= (self.scale or self._r0):
+        # a small step counts only for Newton's steps and where the residual has not grown:
+        # SNES types that do not compute the step pass 0 (measured, NGMRES then "converged"
+        # at |R| = 2000 |R_0|), and a small step of an accelerated or Richardson iteration
+        # is stagnation (Anderson over Newton "converged" the roll-up at |R| = 0.12 |R_0|)
+        newton = snes.getType() in _NEWTON_TYPES
+        if newton and it > 0 and 0 < step <= stol * xnorm and fnorm <= (self.scale or self._r0):
             return reason.CONVERGED_SNORM_RELATIVE
         if it >= max_it:
             return reason.DIVERGED_MAX_IT

@@ -48,7 +48,7 @@ FLUID = dict(
 # q = 1, 2, 3). The curvature-dependent tensions ζ', ζ̃ turn curvature into in-plane strain,
 # ε ≈ (ζ' + ζ̃)Δμ C/E, with a gain of 3 at ζ'Δμ = 3E: 2 % strain for a height mode that is
 # itself linear, so the rate is off by O(ε) (ζ' alone, q = 2: 12 %, 4.1 %, 0.6 % at
-# A = 3e-3, 1e-3, 1e-4 L; at 1e-4 what is left is the mesh's, 0.5 % on 64 cells).
+# A = 3e-3, 1e-3, 1e-4 L; at 1e-4 L, 0.2–1.0 % at q = 3 … 1 on 64 cells).
 ELASTIC = dict(
     E1=10.0,
     E2=5.0,
@@ -217,7 +217,15 @@ def flat_fluid_dispersion(level: str):
 
 @register("flat-elastic-dispersion")
 def flat_elastic_dispersion(level: str):
-    """S2 growth rates at three q per regime, thresholds by bisection; ≤ 2 % (coarse 3 %)."""
+    """S2 growth rates at three q per regime, thresholds by bisection; ≤ 2 % (coarse 3 %).
+
+    What it checks: a flat mode sees the moduli and active coefficients only through the
+    sums of the formula (`elastic_rate`), E1 + E2, F1 + F2, G1 + G2, K1 + K2, ζ' + ζ̃ and
+    ζ'_c + ζ̃_c (and ζ, ζ_c, ξ), never one member of a sum alone: ζ' + 0.1, ζ̃ − 0.1 leaves
+    every rate unchanged. Within the sums G is weakly seen: K G/E = 8e-4 against F = 0.07
+    in the q⁴ bracket, and flipping the sign of G1 and G2 moves the rates by 0.2–3.3 % (most in
+    the stable regime, 2.4–3.3 %, just above the tolerance). Separating E1 from E2 or ζ'
+    from ζ̃ needs another base state (a curved shell, an in-plane mode), not done here."""
     regimes = [
         ("stable", 0.1, (1.0, 2.0, 3.0)),
         ("tension-unstable", -0.5, (0.3, 0.45, 0.6)),
