@@ -313,7 +313,14 @@ def cortex_ring(h, mesh_motion="ale", comm=None, dt=0.05, t_end=20.0, log=None, 
 def cortex_ring_case(level: str):
     """The ALE run reaches a furrow radius ≤ 0.3 R0 without a mesh failure (coarse: h = 0.25,
     full: h = 0.15). The volume is exact after each material step; the tangential
-    redistribution changes it at second order (bound 1e-3, measured in the note)."""
+    redistribution changes it at second order (bound 1e-3, measured in the note).
+
+    What the bound does not say: the axisymmetric solution of the same problem
+    (docs/derivations/cortex_axisymmetric.py) does not close; its furrow stalls at 0.855 R0.
+    This run follows it within 2 % (h = 0.15) and then leaves it through a mode that is
+    neither axisymmetric nor up–down symmetric (equatorial ρ from 0.29 to 1.36 R0 at h =
+    0.25), which is what takes min ρ below 0.3 R0: the case checks that a flow of this kind
+    runs, not a furrow. Whether the mode is physics or the method is open."""
     from fenics_active.dynamics import MeshQualityError, TimeStepError
 
     h = 0.15 if level == "full" else 0.25

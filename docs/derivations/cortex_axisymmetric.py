@@ -1,0 +1,218 @@
+"""`cortex-ring` solved axisymmetrically: an independent 1D reference (numpy only).
+
+The 3D case (`fenics_active.validation.viscous.cortex_ring`): a viscous active sphere,
+R0 = 1, η = η_b = 1, η_c = 0.01, Helfrich κ = 0.01, active tension ζΔμ with Δμ = 1 + 4 ring(z)
+fixed in space (ring: (1 − tanh((|z| − 0.15)/0.05))/2), enclosed volume held by a pressure P.
+Here the half meridian from the equator (z = 0, symmetry) to the pole (r = 0) is a polyline
+of N + 1 nodes, moved by backward Euler with the 3D code's rates: per element
+v_s = (ℓ² − ℓₙ²)/(2Δt ℓ²), v_φ = (r² − rₙ²)/(2Δt r²) and tensions T_s = η(v_s − v_φ) +
+η_b(v_s + v_φ), T_φ = η(v_φ − v_s) + η_b(v_s + v_φ); node curvatures (κ_s from the turning
+angle over the dual length, κ_φ = n_r/r) carry the Helfrich energy κ(κ_s + κ_φ)² A and the
+bending viscosity's moment m_s = −m_φ = η_c(κ̇_s − κ̇_φ). The residual is the virtual work,
+each term the derivative of a local measure (log ℓ, log r, area, curvatures, volume) at frozen
+stresses, taken by complex step; the Jacobian by central differences, colored (entries reach
+±5 nodes). After each step the nodes slide to equal arc length (the 3D run's ALE).
+
+Measured (load ≈ 1, 2026-12-15): the symmetric furrow does not close. It stalls at
+r(equator) = 0.8530 (N = 40, Δt = 0.05), 0.8531 (Δt = 0.025), 0.8549 (N = 80) by t = 2.5,
+P = 3.066, and stays (0.8512 at t = 20, N = 40). The 3D run (h = 0.15) lies 2 % above it
+(0.8726 at t = 2.15) and leaves it at t ≈ 4 through a mode that is neither axisymmetric nor
+up–down symmetric: at h = 0.25, t = 4.95, the equatorial nodes span ρ = 0.29 … 1.36 and the
+poles sit at z = −1.49 and 0.64. That mode, not a furrow, takes the case's min ρ below 0.3.
+
+Run: python3 cortex_axisymmetric.py [N] [dt] [t_end]
+"""
+
+import sys
+import time
+
+import numpy as np
+
+P = dict(R0=1.0, eta=1.0, eta_b=1.0, eta_c=0.01, kappa=0.01, ring=4.0, width=0.15, edge=0.05)
+
+
+def dmu(z):
+    return 1.0 + P["ring"] * (1 - np.tanh((np.abs(z) - P["width"]) / P["edge"])) / 2
+
+
+def pad(x):
+    """x (N+1, 2) with mirror nodes: below the equator (r1, -z1) and beyond the pole (-r, z)."""
+    return np.vstack([[x[1, 0], -x[1, 1]], x, [-x[-2, 0], x[-2, 1]]])
+
+
+def geometry(x):
+    """element lengths, element mid radii, node curvatures (ks, kp), node areas."""
+    d = x[1:] - x[:-1]
+    length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+    re = (x[1:, 0] + x[:-1, 0]) / 2
+    xp = pad(x)
+    dp = xp[1:] - xp[:-1]
+    lp = np.sqrt(dp[:, 0] ** 2 + dp[:, 1] ** 2)
+    t = dp / lp[:, None]
+    a, b = t[:-1], t[1:]  # tangents before and after each node
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    dual = (lp[:-1] + lp[1:]) / 2
+    ks = np.arctan(cross / dot) / dual  # a sphere (outward normal) has ks = kp = 1/R > 0
+    tn = (a + b) / 2
+    tn = tn / np.sqrt(tn[:, 0] ** 2 + tn[:, 1] ** 2)[:, None]
+    n_r = tn[:, 1]  # outward normal (t_z, -t_r) rotated: n = (t_z, -t_r)
+    r = x[:, 0]
+    kp = np.empty_like(ks)
+    kp[:-1] = n_r[:-1] / r[:-1]
+    kp[-1] = ks[-1]  # pole
+    area = np.empty(len(x), dtype=x.dtype)
+    area[1:-1] = 2 * np.pi * r[1:-1] * (length[:-1] + length[1:]) / 2
+    area[0] = 2 * np.pi * r[0] * length[0] / 2
+    area[-1] = np.pi * (length[-1] / 2) ** 2
+    return length, re, ks, kp, area
+
+
+def volume(x):
+    r, z = x[:, 0], x[:, 1]
+    return np.sum(np.pi / 3 * (z[1:] - z[:-1]) * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2))
+
+
+class Axi:
+    def __init__(self, N):
+        th = np.linspace(np.pi / 2, 0, N + 1)
+        self.x = np.stack([np.sin(th), np.cos(th)], axis=1) * P["R0"]
+        self.x[-1, 0] = 0.0
+        self.x[0, 1] = 0.0
+        self.V0 = volume(self.x)
+        self.N = N
+        self.P = 0.0
+        self.ale = True
+        # free coordinates: r_0..r_{N-1}, z_1..z_N
+        self.free = [(k, 0) for k in range(N)] + [(k, 1) for k in range(1, N + 1)]
+
+    def terms(self, y, c):
+        """The functional's contributions, attributed to nodes (element e -> its first node)."""
+        length, re, ks, kp, area = geometry(y)
+        Ae = 2 * np.pi * re * length
+        r, z = y[:, 0], y[:, 1]
+        vol = np.pi / 3 * (z[1:] - z[:-1]) * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2)
+        f = P["kappa"] * (ks + kp) ** 2 * area + c["m"] * (ks - kp)
+        f[:-1] += c["Ts"] * np.log(length) + c["Tp"] * np.log(re) + c["act"] * Ae - c["P"] * vol
+        return f
+
+    def coefficients(self, x, xn, dt, Pm):
+        length, re, ks, kp, area = geometry(x)
+        length_n, ren, ksn, kpn, _ = geometry(xn)
+        Ae = 2 * np.pi * re * length
+        vs = (length**2 - length_n**2) / (2 * dt * length**2)
+        vp = (re**2 - ren**2) / (2 * dt * re**2)
+        Ts = P["eta"] * (vs - vp) + P["eta_b"] * (vs + vp)
+        Tp = P["eta"] * (vp - vs) + P["eta_b"] * (vs + vp)
+        ze = (x[1:, 1] + x[:-1, 1]) / 2
+        m = area * P["eta_c"] * ((ks - ksn) - (kp - kpn)) / dt
+        return {"Ts": Ae * Ts, "Tp": Ae * Tp, "act": dmu(ze), "m": m, "P": Pm}
+
+    COLORS = 13  # residual entries reach ±5 nodes
+
+    def _color(self, j, color):
+        """The free coordinates j (0: r, 1: z) of the nodes k with k ≡ color (mod COLORS)."""
+        return [i for i, (k, jj) in enumerate(self.free) if jj == j and k % self.COLORS == color]
+
+    def residual(self, x, xn, dt, Pm):
+        c = self.coefficients(x, xn, dt, Pm)
+        R = np.empty(len(self.free))
+        h = 1e-30
+        N = self.N
+        for j in (0, 1):
+            for color in range(self.COLORS):
+                idx = [
+                    i for i, (k, jj) in enumerate(self.free) if jj == j and k % self.COLORS == color
+                ]
+                y = x.astype(complex)
+                for i in idx:
+                    y[self.free[i][0], j] += 1j * h
+                d = self.terms(y, c).imag / h
+                for i in idx:
+                    k = self.free[i][0]
+                    R[i] = d[max(0, k - 3) : min(N + 1, k + 4)].sum()
+        return np.append(R, volume(x) - self.V0)
+
+    def step(self, dt, tol=1e-9, max_it=30):
+        xn = self.x.copy()
+        x, Pm = self.x.copy(), self.P
+        n = len(self.free)
+        history = []
+        for it in range(max_it):
+            R = self.residual(x, xn, dt, Pm)
+            if it == 0:
+                R0 = np.linalg.norm(R)
+            history.append(np.linalg.norm(R))
+            if np.linalg.norm(R) <= tol * max(R0, 1.0) and it > 0:
+                break
+            J = np.zeros((n + 1, n + 1))
+            eps = 1e-5
+            node = np.array([k for k, _ in self.free])
+            for jj in (0, 1):
+                for color in range(self.COLORS):
+                    idx = [
+                        i
+                        for i, (k, j) in enumerate(self.free)
+                        if j == jj and k % self.COLORS == color
+                    ]
+                    y, w = x.copy(), x.copy()
+                    for i in idx:
+                        y[self.free[i][0], jj] += eps
+                        w[self.free[i][0], jj] -= eps
+                    dR = (self.residual(y, xn, dt, Pm) - self.residual(w, xn, dt, Pm)) / (2 * eps)
+                    for i in idx:
+                        near = np.abs(node - self.free[i][0]) <= 6
+                        J[:n][near, i] = dR[:n][near]
+                    # the volume row: dV/dx_i, local
+                    for i in idx:
+                        z = x.astype(complex)
+                        z[self.free[i][0], jj] += 1e-30j
+                        J[n, i] = volume(z).imag / 1e-30
+            J[:, n] = (self.residual(x, xn, dt, Pm + eps) - self.residual(x, xn, dt, Pm - eps)) / (
+                2 * eps
+            )
+            delta = np.linalg.solve(J, -R)
+            for i, (k, j) in enumerate(self.free):
+                x[k, j] += delta[i]
+            Pm += delta[n]
+        else:
+            raise RuntimeError(f"the 1D step did not converge: |R| = {history}")
+        self.x, self.P = x, Pm
+        if self.ale:
+            self.redistribute()
+        return it
+
+    def redistribute(self):
+        """Nodes moved along the meridian to equal arc length (quadratic interpolation in
+        arc length through the node and its neighbours): the ALE of the 3D run."""
+        x = self.x
+        length = np.linalg.norm(np.diff(x, axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(length)])
+        target = np.linspace(0.0, s[-1], len(x))
+        new = np.empty_like(x)
+        for q, st in enumerate(target):
+            k = min(max(np.searchsorted(s, st) - 1, 1), len(x) - 2)
+            ss, xs = s[k - 1 : k + 2], x[k - 1 : k + 2]
+            w = [
+                np.prod([(st - ss[j]) / (ss[i] - ss[j]) for j in range(3) if j != i])
+                for i in range(3)
+            ]
+            new[q] = w[0] * xs[0] + w[1] * xs[1] + w[2] * xs[2]
+        new[0, 1], new[-1, 0] = 0.0, 0.0
+        self.x = new
+
+
+def main():
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+    dt = float(sys.argv[2]) if len(sys.argv) > 2 else 0.05
+    t_end = float(sys.argv[3]) if len(sys.argv) > 3 else 5.0
+    shell, t, start = Axi(n), 0.0, time.perf_counter()
+    while t < t_end - 1e-9:
+        its = shell.step(dt)
+        t += dt
+        print(f"t = {t:.3f}: equator radius {shell.x[0, 0]:.6f}, P = {shell.P:.5f}, {its} its")
+    print(f"{time.perf_counter() - start:.1f} s for {n} nodes")
+
+
+if __name__ == "__main__":
+    main()
