@@ -13,11 +13,10 @@
 # bulk viscosities η, η_b, a small bending viscosity η_c and bending rigidity κ (Helfrich),
 # a uniform active tension ζΔμ and, in an equatorial ring, five times that tension. The
 # enclosed volume (the cytoplasm) is conserved by a pressure. The ring constricts a furrow,
-# but only so far: the axisymmetric solution of this problem stalls at 0.855 R0
-# (`docs/derivations/cortex_axisymmetric.py`); past t ≈ 2–4 this run leaves it through a
-# mode that is neither axisymmetric nor up–down symmetric, and that mode, not a closing
-# furrow, takes the smallest equatorial radius below 0.3 R0. Whether the mode is physics
-# (a ring slipping, with the activity fixed in space) or the method is not settled.
+# but not symmetrically: the axisymmetric solution of this problem stalls at 0.851 R0 with
+# both halves alike, that state is unstable to an up–down asymmetric mode, and the furrow
+# closes only as one half drains into the other (`docs/derivations/cortex_axisymmetric.py`).
+# This run leaves the symmetric stall the same way, seeded by its mesh.
 #
 # Time stepping is backward Euler on the velocity (`dynamics.Flow`); the mesh follows the
 # normal motion and slides tangentially (ALE, `ale.TangentialSmoothing`), so the triangles

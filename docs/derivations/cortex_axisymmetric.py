@@ -3,24 +3,30 @@
 The 3D case (`fenics_active.validation.viscous.cortex_ring`): a viscous active sphere,
 R0 = 1, η = η_b = 1, η_c = 0.01, Helfrich κ = 0.01, active tension ζΔμ with Δμ = 1 + 4 ring(z)
 fixed in space (ring: (1 − tanh((|z| − 0.15)/0.05))/2), enclosed volume held by a pressure P.
-Here the half meridian from the equator (z = 0, symmetry) to the pole (r = 0) is a polyline
-of N + 1 nodes, moved by backward Euler with the 3D code's rates: per element
-v_s = (ℓ² − ℓₙ²)/(2Δt ℓ²), v_φ = (r² − rₙ²)/(2Δt r²) and tensions T_s = η(v_s − v_φ) +
-η_b(v_s + v_φ), T_φ = η(v_φ − v_s) + η_b(v_s + v_φ); node curvatures (κ_s from the turning
-angle over the dual length, κ_φ = n_r/r) carry the Helfrich energy κ(κ_s + κ_φ)² A and the
-bending viscosity's moment m_s = −m_φ = η_c(κ̇_s − κ̇_φ). The residual is the virtual work,
-each term the derivative of a local measure (log ℓ, log r, area, curvatures, volume) at frozen
-stresses, taken by complex step; the Jacobian by central differences, colored (entries reach
-±5 nodes). After each step the nodes slide to equal arc length (the 3D run's ALE).
+Here the whole meridian, pole to pole, is a polyline of N + 1 nodes whose middle node is held
+at z = 0 (the 3D run pins three equatorial nodes), moved by backward Euler with the 3D code's
+rates: per element v_s = (ℓ² − ℓₙ²)/(2Δt ℓ²), v_φ = (r² − rₙ²)/(2Δt r²) and tensions
+T_s = η(v_s − v_φ) + η_b(v_s + v_φ), T_φ = η(v_φ − v_s) + η_b(v_s + v_φ); node curvatures (κ_s
+from the turning angle over the dual length, κ_φ = n_r/r) carry the Helfrich energy
+κ(κ_s + κ_φ)² A and the bending viscosity's moment m_s = −m_φ = η_c(κ̇_s − κ̇_φ). The residual
+is the virtual work, each term the derivative of a local measure (log ℓ, log r, area,
+curvatures, volume) at frozen stresses, taken by complex step; the Jacobian by central
+differences, colored (entries reach ±5 nodes). After each step the nodes of each half slide
+to equal arc length (the 3D run's ALE). ``seed`` tilts the start up–down by seed cos θ sin² θ.
 
-Measured (load ≈ 1, 2026-12-15): the symmetric furrow does not close. It stalls at
-r(equator) = 0.8530 (N = 40, Δt = 0.05), 0.8531 (Δt = 0.025), 0.8549 (N = 80) by t = 2.5,
-P = 3.066, and stays (0.8512 at t = 20, N = 40). The 3D run (h = 0.15) lies 2 % above it
-(0.8726 at t = 2.15) and leaves it at t ≈ 4 through a mode that is neither axisymmetric nor
-up–down symmetric: at h = 0.25, t = 4.95, the equatorial nodes span ρ = 0.29 … 1.36 and the
-poles sit at z = −1.49 and 0.64. That mode, not a furrow, takes the case's min ρ below 0.3.
+Measured (N = 60, Δt = 0.05, seed 1e-4, 2026-12-15): the furrow first stalls at
+r(equator) = 0.8513 (t = 5 … 6.5; a half model with mirror symmetry gives 0.8530 at N = 40
+and 0.8549 at N = 80 by t = 2.5, and stays at 0.8512 to t = 20). That symmetric state is
+unstable: the poles' height difference grows ×1.34 per 0.5 time unit (rate ≈ 0.59), the
+furrow narrows as it grows (0.846 at t = 12, 0.823 at 13.5), and by t = 18.5 the upper half
+has drained into the lower one (north pole at z = 0.0001, r(equator) = 0.024); Newton fails at
+t = 19. The furrow closes by one side emptying, not by a symmetric division. The 3D run
+(h = 0.15) lies 2 % above the symmetric stall (0.8726 at t = 2.15) and leaves it earlier
+(t ≈ 4; t ≈ 2 at h = 0.25: its mesh seeds the mode far above 1e-4), the same way (poles at
+z = −1.49 and 0.64 at t = 4.95, h = 0.25), with a cross-section that is not axisymmetric
+either (equatorial ρ 0.29 … 1.36).
 
-Run: python3 cortex_axisymmetric.py [N] [dt] [t_end]
+Run: python3 cortex_axisymmetric.py [N] [dt] [t_end] [seed]
 """
 
 import sys
@@ -36,8 +42,8 @@ def dmu(z):
 
 
 def pad(x):
-    """x (N+1, 2) with mirror nodes: below the equator (r1, -z1) and beyond the pole (-r, z)."""
-    return np.vstack([[x[1, 0], -x[1, 1]], x, [-x[-2, 0], x[-2, 1]]])
+    """x with mirror nodes beyond both poles (-r, z)."""
+    return np.vstack([[-x[1, 0], x[1, 1]], x, [-x[-2, 0], x[-2, 1]]])
 
 
 def geometry(x):
@@ -59,11 +65,11 @@ def geometry(x):
     n_r = tn[:, 1]  # outward normal (t_z, -t_r) rotated: n = (t_z, -t_r)
     r = x[:, 0]
     kp = np.empty_like(ks)
-    kp[:-1] = n_r[:-1] / r[:-1]
-    kp[-1] = ks[-1]  # pole
+    kp[1:-1] = n_r[1:-1] / r[1:-1]
+    kp[0], kp[-1] = ks[0], ks[-1]  # poles
     area = np.empty(len(x), dtype=x.dtype)
     area[1:-1] = 2 * np.pi * r[1:-1] * (length[:-1] + length[1:]) / 2
-    area[0] = 2 * np.pi * r[0] * length[0] / 2
+    area[0] = np.pi * (length[0] / 2) ** 2
     area[-1] = np.pi * (length[-1] / 2) ** 2
     return length, re, ks, kp, area
 
@@ -73,18 +79,37 @@ def volume(x):
     return np.sum(np.pi / 3 * (z[1:] - z[:-1]) * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2))
 
 
+def _even(x):
+    """The polyline x with its nodes moved to equal arc length (quadratic interpolation in
+    arc length through each node's neighbours), its ends kept."""
+    length = np.linalg.norm(np.diff(x, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(length)])
+    target = np.linspace(0.0, s[-1], len(x))
+    new = np.empty_like(x)
+    for q, st in enumerate(target):
+        k = min(max(np.searchsorted(s, st) - 1, 1), len(x) - 2)
+        ss, xs = s[k - 1 : k + 2], x[k - 1 : k + 2]
+        w = [
+            np.prod([(st - ss[j]) / (ss[i] - ss[j]) for j in range(3) if j != i]) for i in (0, 1, 2)
+        ]
+        new[q] = w[0] * xs[0] + w[1] * xs[1] + w[2] * xs[2]
+    new[0], new[-1] = x[0], x[-1]
+    return new
+
+
 class Axi:
-    def __init__(self, N):
-        th = np.linspace(np.pi / 2, 0, N + 1)
+    def __init__(self, N, seed=0.0):
+        th = np.linspace(np.pi, 0, N + 1)
         self.x = np.stack([np.sin(th), np.cos(th)], axis=1) * P["R0"]
-        self.x[-1, 0] = 0.0
-        self.x[0, 1] = 0.0
+        self.x[-1, 0] = self.x[0, 0] = 0.0
+        self.x[N // 2, 1] = 0.0  # N even: the middle node is on the equator
+        self.x[:, 1] += seed * np.sin(th) ** 2 * np.cos(th)  # zero at the poles and the middle
         self.V0 = volume(self.x)
         self.N = N
         self.P = 0.0
         self.ale = True
         # free coordinates: r_0..r_{N-1}, z_1..z_N
-        self.free = [(k, 0) for k in range(N)] + [(k, 1) for k in range(1, N + 1)]
+        self.free = [(k, 0) for k in range(1, N)] + [(k, 1) for k in range(N + 1) if k != N // 2]
 
     def terms(self, y, c):
         """The functional's contributions, attributed to nodes (element e -> its first node)."""
@@ -133,7 +158,7 @@ class Axi:
                     R[i] = d[max(0, k - 3) : min(N + 1, k + 4)].sum()
         return np.append(R, volume(x) - self.V0)
 
-    def step(self, dt, tol=1e-9, max_it=30):
+    def step(self, dt, tol=1e-8, max_it=30):
         xn = self.x.copy()
         x, Pm = self.x.copy(), self.P
         n = len(self.free)
@@ -183,34 +208,27 @@ class Axi:
         return it
 
     def redistribute(self):
-        """Nodes moved along the meridian to equal arc length (quadratic interpolation in
-        arc length through the node and its neighbours): the ALE of the 3D run."""
-        x = self.x
-        length = np.linalg.norm(np.diff(x, axis=0), axis=1)
-        s = np.concatenate([[0.0], np.cumsum(length)])
-        target = np.linspace(0.0, s[-1], len(x))
-        new = np.empty_like(x)
-        for q, st in enumerate(target):
-            k = min(max(np.searchsorted(s, st) - 1, 1), len(x) - 2)
-            ss, xs = s[k - 1 : k + 2], x[k - 1 : k + 2]
-            w = [
-                np.prod([(st - ss[j]) / (ss[i] - ss[j]) for j in range(3) if j != i])
-                for i in range(3)
-            ]
-            new[q] = w[0] * xs[0] + w[1] * xs[1] + w[2] * xs[2]
-        new[0, 1], new[-1, 0] = 0.0, 0.0
-        self.x = new
+        """Each half (pole to the pinned middle node) to equal arc length."""
+        m = self.N // 2
+        self.x = np.vstack([_even(self.x[: m + 1])[:-1], _even(self.x[m:])])
+        self.x[0, 0] = self.x[-1, 0] = 0.0
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 60
     dt = float(sys.argv[2]) if len(sys.argv) > 2 else 0.05
-    t_end = float(sys.argv[3]) if len(sys.argv) > 3 else 5.0
-    shell, t, start = Axi(n), 0.0, time.perf_counter()
+    t_end = float(sys.argv[3]) if len(sys.argv) > 3 else 10.0
+    seed = float(sys.argv[4]) if len(sys.argv) > 4 else 1e-4
+    shell, t, start = Axi(n, seed), 0.0, time.perf_counter()
     while t < t_end - 1e-9:
         its = shell.step(dt)
         t += dt
-        print(f"t = {t:.3f}: equator radius {shell.x[0, 0]:.6f}, P = {shell.P:.5f}, {its} its")
+        x = shell.x
+        print(
+            f"t = {t:.3f}: equator radius {x[n // 2, 0]:.5f}, poles at z = {x[0, 1]:.4f}, "
+            f"{x[-1, 1]:.4f}, P = {shell.P:.4f}, {its} its",
+            flush=True,
+        )
     print(f"{time.perf_counter() - start:.1f} s for {n} nodes")
 
 

@@ -316,11 +316,13 @@ def cortex_ring_case(level: str):
     redistribution changes it at second order (bound 1e-3, measured in the note).
 
     What the bound does not say: the axisymmetric solution of the same problem
-    (docs/derivations/cortex_axisymmetric.py) does not close; its furrow stalls at 0.855 R0.
-    This run follows it within 2 % (h = 0.15) and then leaves it through a mode that is
-    neither axisymmetric nor up–down symmetric (equatorial ρ from 0.29 to 1.36 R0 at h =
-    0.25), which is what takes min ρ below 0.3 R0: the case checks that a flow of this kind
-    runs, not a furrow. Whether the mode is physics or the method is open."""
+    (docs/derivations/cortex_axisymmetric.py) first stalls at 0.851 R0 with the two halves
+    alike; that state is unstable to an up–down asymmetric mode (rate ≈ 0.6), and the furrow
+    closes only as one half drains into the other. This run follows the symmetric stall
+    within 2 % (h = 0.15), leaves it the same way but earlier (its mesh seeds the mode) and
+    with a cross-section that is not axisymmetric: the bound is reached after a symmetry
+    breaking whose onset depends on the mesh, so no radius-against-time reference is
+    compared."""
     from fenics_active.dynamics import MeshQualityError, TimeStepError
 
     h = 0.15 if level == "full" else 0.25
