@@ -191,9 +191,7 @@ class Flow:
     def restart(self, path) -> None:
         """Continue from a `checkpoint` written by a run of the same set-up, on any number of
         ranks (another mesh or degree is refused by name)."""
-        numbers = checkpoint.read(
-            path, self.x0, {"x": self.x, "start": self.x_start, "step": self.u}
-        )
+        numbers = checkpoint.read(path, self.x0, self._state())
         self.problem.solver.restore(np.concatenate([self.u.x.array, numbers["extras"]]))
         self.time, self.steps = float(numbers["time"]), int(numbers["steps"])
         self.dt.value = float(numbers["dt"])
