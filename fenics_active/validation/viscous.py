@@ -412,7 +412,7 @@ def tube_exact() -> tuple[float, float]:
     return r, (2 * p["kappa"] / r**3) / ((p["eta"] + p["eta_b"]) / r + p["eta_c"] / r**3)
 
 
-def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, **flow):
+def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, mesh_motion="ale"):
     """(flow, [(t, mean radius over the nodes)]) of the quarter tube of initial radius r0
     on ``n`` cells around, one cell long: symmetry planes on all four edges make the uniform
     tube exact. Before the fluid's kinks were penalised against zero, with the penalty's cell
@@ -443,8 +443,7 @@ def tube_radius(n: int, t_end: float, comm=None, log=None, dt=0.1, max_dt=0.1, *
         dt,
         boundary=planes,
         max_dt=max_dt,
-        mesh_motion=flow.pop("mesh_motion", "ale"),
-        **flow,
+        mesh_motion=mesh_motion,
     )
     owned = flow.x.function_space.dofmap.index_map.size_local
     count = comm.allreduce(owned, op=MPI.SUM)
