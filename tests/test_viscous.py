@@ -60,39 +60,84 @@ def _pointwise(expr, mesh):
 
 
 def test_entropy_production_is_non_negative_and_active_terms_do_not_dissipate(comm):
+    """Dissipative viscosities of every class (η_C with η η_c > η̄² + η_C²) produce Tπ ≥ 0,
+    the odd ones none at all, and active terms of every class (with the fuel's r and j)
+    none: each pointwise, on a curved state with random rates."""
     state, _ = _curved_state(comm)
     mesh = state.mesh
-    names = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam")
+    names = ("eta", "eta_b", "eta_bar", "eta_bar_b", "eta_c", "eta_cb", "lam", "eta_C")
     const = {k: dolfinx.fem.Constant(mesh, 1.0) for k in names}
-    const["eta_bar"].value = const["eta_bar_b"].value = 0.5  # admissible when built
-    viscous_law = ViscousSurface(**const)
+    for k in ("eta_bar", "eta_bar_b", "eta_C"):
+        const[k].value = 0.5  # admissible when built
+    odd = {k: dolfinx.fem.Constant(mesh, 1.0) for k in ("eta_PC", "eta_cPC", "lam_PC")}
+    viscous_law = ViscousSurface(**const, **odd)
+    Q = dolfinx.fem.functionspace(mesh, ("Lagrange", 2))
+    dmu = dolfinx.fem.Function(Q)
+    dmu.interpolate(lambda x: 1.0 + 0.5 * np.sin(2 * x[0]) * x[1] + x[2] ** 2)
+    chiral = ("zeta_C", "zeta_PC", "chi", "chi_C", "chi_PC")
     active = ActiveSurface(
-        dolfinx.fem.Constant(mesh, 1.0),
-        **{k: dolfinx.fem.Constant(mesh, 1.0) for k in viscous.ACTIVE},
+        dmu, **{k: dolfinx.fem.Constant(mesh, 1.0) for k in (*viscous.ACTIVE, *chiral)}
     )
+    assert viscous_law.symmetry == active.symmetry == "UD+C"
     dissipation = entropy.production(state, [viscous_law, Helfrich(gamma=1.0, kappa=0.5)])
     total = sum(dissipation.values())
+    odd_only = sum(entropy.production(state, [ViscousSurface(**odd)]).values())
     reactive = sum(entropy.production(state, [active]).values())
     scale = sum(abs(t) for t in entropy.production(state, [active]).values())
+    assert set(entropy.production(state, [active])) == {
+        "tension",
+        "moment",
+        "normal_torque",
+        "diffusion",
+        "reaction",
+    }
     rng = np.random.default_rng(11)
     for _ in range(4):
         eta, eta_c, eta_b, eta_cb = rng.uniform(0.1, 2.0, 4)
+        radius, phase = 0.99 * np.sqrt(eta * eta_c) * rng.uniform(), rng.uniform(0, 2 * np.pi)
         values = dict(
             eta=eta,
             eta_c=eta_c,
             eta_b=eta_b,
             eta_cb=eta_cb,
-            eta_bar=0.99 * np.sqrt(eta * eta_c) * rng.uniform(-1, 1),
+            eta_bar=radius * np.cos(phase),
+            eta_C=radius * np.sin(phase),
             eta_bar_b=0.99 * np.sqrt(eta_b * eta_cb) * rng.uniform(-1, 1),
             lam=rng.uniform(0.1, 2.0),
         )
         for k, v in values.items():
             const[k].value = v
-        assert comm.allreduce(_pointwise(total, mesh).min(), op=MPI.MIN) >= -1e-12
-        assert comm.allreduce(_pointwise(total, mesh).max(), op=MPI.MAX) > 1e-6
+        for c in odd.values():
+            c.value = rng.uniform(-2.0, 2.0)
+        produced = _pointwise(total, mesh)
+        assert comm.allreduce(produced.min(), op=MPI.MIN) >= -1e-12
+        assert comm.allreduce(produced.max(), op=MPI.MAX) > 1e-6
+        largest = comm.allreduce(produced.max(), op=MPI.MAX)
+        assert (
+            comm.allreduce(np.abs(_pointwise(odd_only, mesh)).max(), op=MPI.MAX) < 1e-12 * largest
+        )
         big = comm.allreduce(_pointwise(scale, mesh).max(), op=MPI.MAX)
         small = comm.allreduce(np.abs(_pointwise(reactive, mesh)).max(), op=MPI.MAX)
         assert big > 1e-3 and small < 1e-12 * big
+
+
+def test_the_paper_fuel_flux_would_produce_entropy_of_either_sign(comm):
+    """The slip mended in `laws.active`: with the paper's j^i ∋ + χ ε^{ij} ω_j the χ terms'
+    entropy is −2χ ∂_iΔμ ε^{ij} ω_j (here: m_n's power doubled), not zero."""
+    state, _ = _curved_state(comm)
+    mesh = state.mesh
+    Q = dolfinx.fem.functionspace(mesh, ("Lagrange", 2))
+    dmu = dolfinx.fem.Function(Q)
+    dmu.interpolate(lambda x: x[0] + x[1] * x[2])
+    law = ActiveSurface(dmu, chi=1.0)
+    _, _, omega = state.rates()
+    g_inv = state.cur.g_inv
+    paper_j = g_inv * state.cur.epsilon * g_inv * omega
+    power = ufl.dot(law.stresses(state).normal_torque, omega)
+    paper = power - ufl.dot(law.fuel_gradient(state), paper_j)
+    largest = comm.allreduce(np.abs(_pointwise(power, mesh)).max(), op=MPI.MAX)
+    excess = comm.allreduce(np.abs(_pointwise(paper - 2 * power, mesh)).max(), op=MPI.MAX)
+    assert largest > 1e-3 and excess < 1e-12 * largest
 
 
 def test_helfrich_stresses_are_the_derivative_of_the_energy(comm):

@@ -1,15 +1,26 @@
-"""Active tension and active torque of Salbreux & Jülicher (2017), classes 0 and UD
-(section "Constitutive relations for an active elastic shell"; fluid analogue
-``ConstitutiveEquationtij``, ``ConstitutiveEquationmij``):
+"""Active tension, active torque and normal torque of Salbreux & Jülicher (2017), every
+symmetry class (section "Constitutive relations for an active elastic shell"; fluid analogue
+``ConstitutiveEquationtij``, ``ConstitutiveEquationmij``, ``ConstitutiveEquationmn``):
 
-    t̄_a^{ij} = [(ζ + ζ' C_k^k) g^{ij} + 2 ζ̃ C̃^{ij}] Δμ
-    m̄_a^{ij} = [(ζ_c + ζ'_c C_k^k) g^{ij} + 2 ζ̃_c C̃^{ij}] Δμ
+    t̄_a^{ij} = [(ζ + ζ' C_k^k) g^{ij} + 2 ζ̃ C̃^{ij} + ζ_C P(C)^{ij}] Δμ
+    m̄_a^{ij} = [(ζ_c + ζ'_c C_k^k) g^{ij} + 2 ζ̃_c C̃^{ij} + ζ_PC P(C)^{ij}] Δμ
+    m_n,a^i  = (χ ε^{ij} + χ_C C^{ij} + χ_PC g^{ij}) ∂_j Δμ
 
-with C̃^{ij} = C^{ij} - (C_k^k/2) g^{ij} the traceless curvature, all in the deformed
+with C̃^{ij} = C^{ij} - (C_k^k/2) g^{ij} the traceless curvature, P(C)^{ij} = ε^i_k C^{kj} +
+ε^j_k C^{ki}, ∂_j Δμ the derivative along the convected coordinate, all in the deformed
 configuration. m̄ enters the virtual work as the mixed tensor m̄^i_j = m̄^{ik} g_kj.
+Classes (`laws.symmetry`): ζ', ζ̃, ζ_c need UD, ζ_C and χ_C need C, ζ_PC and χ_PC need PC.
 Active terms are reactive: they need no sign condition, and their power on the rates is
 returned by the fuel: with the reaction rate r of label ``ConstitutiveEquationr`` (without
-the dissipative Λ Δμ), t̄_a^{ij} v_ij + m̄_a^i_j Ċ_i^j + r Δμ = 0 (`reaction_rate`).
+the dissipative Λ Δμ) and the fuel flux j^i of label ``ConstitutiveEquationj`` (without the
+dissipative L),
+
+    t̄_a^{ij} v_ij + m̄_a^i_j Ċ_i^j + m_n,a^i ω_i − (∂_i Δμ) j^i + r Δμ = 0
+
+(`reaction_rate`, `fuel_flux`). A departure from the paper: its j^i has + χ ε^{ij} ω_j, with
+which the χ terms produce the entropy −2χ ∂_iΔμ ε^{ij} ω_j of either sign, although the
+paper calls χ reactive; j^i here has χ ε^{ji} ω_j (the Onsager partner of m_n's χ ε^{ij}
+∂_jΔμ), with which they cancel pointwise like every other active term (tests/test_viscous.py).
 """
 
 from __future__ import annotations
@@ -17,18 +28,32 @@ from __future__ import annotations
 import ufl
 
 from fenics_active.laws.base import Stresses, as_ufl, finite
+from fenics_active.laws.symmetry import declare
 
-_NAMES = ("zeta", "zeta_prime", "zeta_tilde", "zeta_c", "zeta_c_prime", "zeta_c_tilde")
+_NAMES = (
+    "zeta",
+    "zeta_prime",
+    "zeta_tilde",
+    "zeta_c",
+    "zeta_c_prime",
+    "zeta_c_tilde",
+    "zeta_C",
+    "zeta_PC",
+    "chi",
+    "chi_C",
+    "chi_PC",
+)
 
 
 class ActiveSurface:
     """Active stresses proportional to Δμ (a number, Constant, Function or UFL expression).
 
     Coefficients not given are zero and do not enter the form. ``set(delta_mu=...)`` changes a
-    Constant Δμ between steps without recompiling.
+    Constant Δμ between steps without recompiling. ``symmetry`` as in
+    `laws.symmetry.declare`.
     """
 
-    def __init__(self, delta_mu, **coefficients):
+    def __init__(self, delta_mu, symmetry=None, **coefficients):
         unknown = set(coefficients) - set(_NAMES)
         if unknown:
             raise TypeError(f"unknown active coefficients {sorted(unknown)}; known: {_NAMES}")
@@ -39,6 +64,7 @@ class ActiveSurface:
         self.coefficients = {
             k: v for k, v in coefficients.items() if not (isinstance(v, (int, float)) and v == 0)
         }
+        self.symmetry = declare("ActiveSurface", self.coefficients, symmetry)
 
     kind = "reactive"
 
@@ -58,9 +84,9 @@ class ActiveSurface:
         return sum(terms[1:], terms[0]) * abs(self.delta_mu_of(state))
 
     def reaction_rate(self, state):
-        """r = -(ζ + ζ' C_k^k) v_k^k - 2ζ̃ C̃^{ij} v_ij - (ζ_c + ζ'_c C_k^k) Ċ_k^k
-        - 2ζ̃_c C̃^{ij} Ċ_ij (label ``ConstitutiveEquationr``, classes 0 and UD, Λ = 0),
-        with the rates of `kinematics.ShellState.rates`."""
+        """r = -(ζ + ζ' C_k^k) v_k^k - 2ζ̃ C̃^{ij} v_ij - 2ζ_C ε^i_k C^{kj} v_ij
+        - (ζ_c + ζ'_c C_k^k) Ċ_k^k - 2ζ̃_c C̃^{ij} Ċ_ij - 2ζ_PC ε^i_k C^{kj} Ċ_ij (label
+        ``ConstitutiveEquationr``, Λ = 0), with the rates of `kinematics.ShellState.rates`."""
         c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
         v, Cdot, _ = state.rates()
         g_inv = state.cur.g_inv
@@ -75,9 +101,38 @@ class ActiveSurface:
             ("zeta_c", ufl.tr(Cdot)),
             ("zeta_c_prime", trC * ufl.tr(Cdot)),
             ("zeta_c_tilde", 2 * ufl.inner(C_tilde, Cl)),
+            ("zeta_C", 2 * ufl.inner(self._eps_C(state), v)),
+            ("zeta_PC", 2 * ufl.inner(self._eps_C(state), Cl)),
         ]
         terms = [-c[k] * t for k, t in pairs if k in c]
         return sum(terms[1:], terms[0]) if terms else None
+
+    def fuel_flux(self, state):
+        """The reactive part of j^i (label ``ConstitutiveEquationj`` without L, with the sign
+        of the χ term mended, see the module): (χ ε^{ji} + χ_C C^{ij} + χ_PC g^{ij}) ω_j, or
+        None without χ terms."""
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        _, _, omega = state.rates()
+        g_inv = state.cur.g_inv
+        eps_up = g_inv * state.cur.epsilon * g_inv
+        pairs = [
+            ("chi", eps_up.T * omega),
+            ("chi_C", g_inv * state.cur.C * g_inv * omega),
+            ("chi_PC", g_inv * omega),
+        ]
+        terms = [c[k] * t for k, t in pairs if k in c]
+        return sum(terms[1:], terms[0]) if terms else None
+
+    def fuel_gradient(self, state):
+        """∂_i Δμ, the derivative of Δμ along the convected coordinates (zero for a Constant)."""
+        E = ufl.Jacobian(state.mesh)
+        return E.T * ufl.grad(self.delta_mu_of(state))
+
+    @staticmethod
+    def _eps_C(state):
+        """ε^i_k C^{kj} in the deformed configuration."""
+        g_inv = state.cur.g_inv
+        return g_inv * state.cur.epsilon * g_inv * state.cur.C * g_inv
 
     def set(self, delta_mu: float) -> None:
         """Change Δμ (a number) or, for a `patterns.Activity`, its amplitude."""
@@ -104,7 +159,7 @@ class ActiveSurface:
         trC = ufl.tr(state.cur.C_mixed)
         C_tilde = C_up - trC / 2 * g_inv
 
-        def part(iso, iso_curv, aniso):
+        def part(iso, iso_curv, aniso, chiral):
             terms = []
             if iso in c:
                 terms.append(c[iso] * g_inv)
@@ -112,8 +167,27 @@ class ActiveSurface:
                 terms.append(c[iso_curv] * trC * g_inv)
             if aniso in c:
                 terms.append(2 * c[aniso] * C_tilde)
+            if chiral in c:
+                terms.append(c[chiral] * (eps_C + eps_C.T))
             return sum(terms[1:], terms[0]) * dmu if terms else None
 
-        t = part("zeta", "zeta_prime", "zeta_tilde")
-        m = part("zeta_c", "zeta_c_prime", "zeta_c_tilde")
-        return Stresses(tension=t, moment=None if m is None else m * g)
+        eps_C = self._eps_C(state)
+        t = part("zeta", "zeta_prime", "zeta_tilde", "zeta_C")
+        m = part("zeta_c", "zeta_c_prime", "zeta_c_tilde", "zeta_PC")
+        return Stresses(
+            tension=t, moment=None if m is None else m * g, normal_torque=self._torque(state, c)
+        )
+
+    def _torque(self, state, c):
+        """m_n^i = (χ ε^{ij} + χ_C C^{ij} + χ_PC g^{ij}) ∂_j Δμ, or None without χ terms."""
+        if not any(k in c for k in ("chi", "chi_C", "chi_PC")):
+            return None
+        g_inv = state.cur.g_inv
+        d = self.fuel_gradient(state)
+        pairs = [
+            ("chi", g_inv * state.cur.epsilon * g_inv * d),
+            ("chi_C", g_inv * state.cur.C * g_inv * d),
+            ("chi_PC", g_inv * d),
+        ]
+        terms = [c[k] * t for k, t in pairs if k in c]
+        return sum(terms[1:], terms[0])

@@ -50,6 +50,21 @@ class ElasticMembrane(Protocol):
     def without_membrane(self): ...
 
 
+@runtime_checkable
+class FuelCoupled(Protocol):
+    """A reactive law driven by Δμ (`laws.ActiveSurface`): the fuel's reaction rate r and
+    flux j^i that return the power of its stresses (labels ``ConstitutiveEquationr``,
+    ``ConstitutiveEquationj``), each None where the law has no such term, and ∂_i Δμ."""
+
+    def delta_mu_of(self, state): ...
+
+    def reaction_rate(self, state): ...
+
+    def fuel_flux(self, state): ...
+
+    def fuel_gradient(self, state): ...
+
+
 def membrane_moduli(law):
     """(E1, E2) of ``law``'s elastic membrane, or None (laws without one, see
     `ElasticMembrane`)."""

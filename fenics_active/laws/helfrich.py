@@ -19,16 +19,18 @@ from __future__ import annotations
 import ufl
 
 from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite
+from fenics_active.laws.symmetry import declare
 
 _NAMES = ("gamma", "kappa", "kappa_g", "C0")
 
 
 class Helfrich:
-    """Tension γ, bending modulus κ ≥ 0, Gaussian modulus κ_g, spontaneous curvature C0."""
+    """Tension γ, bending modulus κ ≥ 0, Gaussian modulus κ_g, spontaneous curvature C0
+    (class UD: a preferred side). ``symmetry`` as in `laws.symmetry.declare`."""
 
     kind = "equilibrium"
 
-    def __init__(self, gamma=0.0, kappa=0.0, kappa_g=0.0, C0=0.0):
+    def __init__(self, gamma=0.0, kappa=0.0, kappa_g=0.0, C0=0.0, symmetry=None):
         values = {"gamma": gamma, "kappa": kappa, "kappa_g": kappa_g, "C0": C0}
         for k, v in values.items():
             finite(k, v)
@@ -37,6 +39,7 @@ class Helfrich:
         self.coefficients = {
             k: v for k, v in values.items() if not (isinstance(v, (int, float)) and v == 0)
         }
+        self.symmetry = declare("Helfrich", self.coefficients, symmetry)
 
     def bending_scale(self) -> float:
         return 2.0 * float(self.coefficients.get("kappa", 0.0))

@@ -1,10 +1,19 @@
 """Hookean elastic shell of Salbreux & Jülicher (2017), labels ``ElasticConstitutiveEquationtij``,
-``ElasticConstitutiveEquationmij``, ``ElasticConstitutiveEquationmn`` (symmetry classes 0 and UD).
+``ElasticConstitutiveEquationmij``, ``ElasticConstitutiveEquationmn`` (every symmetry class).
 
 Linear law of the paper (indices moved with g):
-    t̄^{ij} = E1 u^{ij} + E2 u_k^k g^{ij} + G1 c^{ij} + G2 c_k^k g^{ij}
-    m̄^{ij} = K1 u^{ij} + K2 u_k^k g^{ij} + F1 c^{ij} + F2 c_k^k g^{ij}
-    m_n^i  = H1 Ω^i
+    t̄^{ij} = E1 u^{ij} + E2 u_k^k g^{ij} + G1 c^{ij} + G2 c_k^k g^{ij} + G_C P(c) + E_PC P(u)
+    m̄^{ij} = K1 u^{ij} + K2 u_k^k g^{ij} + F1 c^{ij} + F2 c_k^k g^{ij} − K_C P(u) + F_PC P(c)
+    m_n^i  = H1 Ω^i + H_C ε^{ik} C_kj Ω^j + H̄_C ε_jk C^{ki} Ω^j + H_PC ε^{ij} Ω_j
+with P(X)^{ij} = ε^i_k X^{kj} + ε^j_k X^{ki}. Classes (`laws.symmetry`): G, K need UD; G_C,
+K_C, H_C, H̄_C need C; E_PC, F_PC, H_PC need PC. A shell at equilibrium has G_C = K_C and
+H_C = H̄_C (then its stresses derive from an energy; tests/test_symmetry.py checks that the
+tangent is symmetric then and not otherwise); E_PC, F_PC, H_PC are odd moduli, which do no
+work on a deformation of their own kind (P(u):u = 0) and exist only out of equilibrium. The
+normal torques share H1's discretisation (the rotation gradient of the cell, without edge
+terms for its jumps; issue 12 item 2), and E_PC uses the displacement strain also where a
+problem discretises the E1, E2 membrane in the Regge space. The chiral and odd moduli take
+either sign; no admissibility is checked for them.
 
 Large deformation (a departure from the paper, which states the law to first order in u):
 the same expressions are taken as Lagrangian stresses of the Green–Lagrange strain u_ij, the
@@ -15,7 +24,8 @@ stresses per deformed length:
     m̄^i_j = M^{ik} G_kj / J,
     M^{ij} = K1 U^{ij} + K2 (G^{kl}u_kl) G^{ij} + F1 c^{ij}_G + F2 κ_k^k G^{ij}
     m_n^i = H1 G^{ij} Ω_j / J
-with U = G⁻¹ u G⁻¹ and c_G = G⁻¹ c G⁻¹. To first order in u, J = 1 + O(u) and G = g + O(u),
+with U = G⁻¹ u G⁻¹ and c_G = G⁻¹ c G⁻¹, and likewise for the chiral terms (P with the rest
+ε, C_kj the rest curvature). To first order in u, J = 1 + O(u) and G = g + O(u),
 so this is the paper's law (tested in tests/test_laws.py). With K = G = H = 0 the elastic
 part derives from the energy (E1/2) u:u + (E2/2)(tr u)² + (F1/2) κ:κ + (F2/2)(tr κ)² per
 reference area, a Saint Venant–Kirchhoff membrane with a Koiter bending energy.
@@ -26,8 +36,26 @@ from __future__ import annotations
 import ufl
 
 from fenics_active.laws.base import CoefficientError, Stresses, as_ufl, finite, smallest
+from fenics_active.laws.symmetry import declare
 
-_NAMES = ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2", "H1")
+_NAMES = (
+    "E1",
+    "E2",
+    "F1",
+    "F2",
+    "G1",
+    "G2",
+    "K1",
+    "K2",
+    "H1",
+    "G_C",
+    "K_C",
+    "H_C",
+    "H_bar_C",
+    "E_PC",
+    "F_PC",
+    "H_PC",
+)
 
 
 class _Zero(float):
@@ -39,11 +67,13 @@ _NO_MEMBRANE = _Zero(0.0)
 
 class HookeanShell:
     """Hookean shell with moduli E1, E2 (membrane), F1, F2 (bending), G1, G2, K1, K2
-    (up-down couplings, class UD) and H1 (normal torque). Moduli that are zero cost nothing."""
+    (up-down couplings, class UD), H1 (normal torque), G_C, K_C, H_C, H_bar_C (chiral, C) and
+    E_PC, F_PC, H_PC (odd, PC). Moduli that are zero cost nothing. ``symmetry`` as in
+    `laws.symmetry.declare`."""
 
     needs_rest = True  # strains are measured from a rest surface
 
-    def __init__(self, **moduli):
+    def __init__(self, symmetry=None, **moduli):
         unknown = set(moduli) - set(_NAMES)
         if unknown:
             raise TypeError(f"unknown moduli {sorted(unknown)}; the Hookean shell has {_NAMES}")
@@ -53,6 +83,7 @@ class HookeanShell:
         for k, v in self.moduli.items():
             finite(k, v)
         self._check_admissible()
+        self.symmetry = declare("HookeanShell", self.moduli, symmetry)
 
     @classmethod
     def koiter(cls, E: float, nu: float, thickness: float):
@@ -122,16 +153,47 @@ class HookeanShell:
         tr_k = ufl.tr(state.bending_strain)
         J = state.area_ratio
 
-        def combo(a, b, c, d):
-            terms = [(a, U), (b, tr_u * G_inv), (c, cG), (d, tr_k * G_inv)]
-            present = [mod[k] * t for k, t in terms if k in mod]
+        eps_up = G_inv * state.rest.epsilon * G_inv
+
+        def turn(X):  # P(X) of the docstring, X contravariant
+            A = G_inv * state.rest.epsilon * X
+            return A + A.T
+
+        def combo(pairs):
+            present = [mod[k] * t for k, t in pairs if k in mod]
             return sum(present[1:], present[0]) if present else None
 
-        S = combo("E1", "E2", "G1", "G2")
-        M = combo("K1", "K2", "F1", "F2")
-        mn = None
-        if "H1" in mod:
-            mn = mod["H1"] * G_inv * state.rotation_gradient / J
+        S = combo(
+            [
+                ("E1", U),
+                ("E2", tr_u * G_inv),
+                ("G1", cG),
+                ("G2", tr_k * G_inv),
+                ("G_C", turn(cG)),
+                ("E_PC", turn(U)),
+            ]
+        )
+        M = combo(
+            [
+                ("K1", U),
+                ("K2", tr_u * G_inv),
+                ("F1", cG),
+                ("F2", tr_k * G_inv),
+                ("K_C", -turn(U)),
+                ("F_PC", turn(cG)),
+            ]
+        )
+        omega = state.rotation_gradient
+        C_up = G_inv * state.rest.C * G_inv
+        torques = [
+            ("H_C", eps_up * state.rest.C * G_inv * omega),
+            ("H_bar_C", C_up * state.rest.epsilon.T * G_inv * omega),
+            ("H_PC", eps_up * omega),
+        ]
+        mn = mod["H1"] * G_inv * omega / J if "H1" in mod else None
+        chiral = combo(torques)
+        if chiral is not None:
+            mn = chiral / J if mn is None else mn + chiral / J
         return Stresses(
             tension=None if S is None else S / J,
             moment=None if M is None else M * G / J,
