@@ -51,7 +51,7 @@ add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  rollup-moment active-hinge end-shear scordelis-lo slit-annular
                  flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
-                 thin-ring pinched-cylinder pinched-hemisphere snap-arch
+                 thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

@@ -49,3 +49,14 @@ def test_extensible_rollup_closes_short_by_twice_the_bending_strain():
     assert np.isclose(gap, 2 * L * (2 * np.pi * D / L) ** 2 / (A * D), rtol=1e-3)
     # small moments: the inextensible circle of E1
     assert np.allclose(ns["tip"](1e-3, L, t, E), elastic.rollup_exact(1e-3)[[0, 2]], atol=1e-8)
+
+
+def test_odd_viscosity_reference_is_the_derived_flow():
+    pytest.importorskip("sympy")
+    ns = runpy.run_path(str(DERIVATIONS / "odd_viscosity_disc.py"))  # asserts the solution
+    from fenics_active.validation import chiral
+
+    p = chiral.ODD
+    for eta_PC in (0.8, -0.3, 0.0):
+        derived = ns["exact"](p["R"], p["eta"], p["eta_b"], eta_PC, p["zeta"], p["dmu0"])
+        assert np.allclose(chiral.odd_exact(eta_PC), derived, rtol=1e-14)

@@ -156,3 +156,47 @@ def test_helfrich_is_class_0_unless_it_has_a_spontaneous_curvature():
     assert Helfrich(kappa=0.1, C0=0.5).symmetry == "UD"
     with pytest.raises(CoefficientError, match="C0 is forbidden in symmetry class 0"):
         Helfrich(kappa=0.1, C0=0.5, symmetry="0")
+
+
+@pytest.mark.parametrize("case, count", [("odd-viscosity", 5), ("chiral-flow", 4)])
+def test_chiral_cases_coarse(case, count):
+    from fenics_active.validation import load_cases
+
+    records = load_cases()[case]("coarse")
+    failed = [(r.quantity, r.value, r.reference, r.relative_error) for r in records if not r.passed]
+    assert len(records) == count and not failed
+
+
+@pytest.mark.parametrize("scene", ["disc", "tube"])
+def test_chiral_flow_jacobian_after_the_mesh_has_moved(comm, scene):
+    from test_variations import _jacobian_check
+
+    from fenics_active.validation import chiral
+
+    if scene == "disc":
+        flow = chiral.odd_disc(0.3, comm=comm, dt=0.05)[0]
+    else:
+        flow = chiral.chiral_tube(0.5, comm=comm, dt=0.05)[0]
+    for _ in range(3):
+        flow.step()
+    assert flow.steps == 3 and np.abs(flow.u.x.array).max() > 1e-4
+    assert _jacobian_check(flow.problem) < 1e-6
+
+
+def test_the_readme_lists_every_coefficient_with_its_class():
+    import pathlib
+    import re
+
+    readme = (pathlib.Path(__file__).parents[1] / "README.md").read_text()
+    section = readme.split("## The laws and their coefficients")[1].split("\n## ")[0]
+    listed = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) == 4 and cells[0].startswith("`"):
+            for name in re.findall(r"`(\w+)`", cells[0]):
+                listed[name] = cells[2]
+    unimplemented = {"L", "Lambda"}
+    assert set(listed) == set(symmetry.TERMS) | unimplemented
+    for name, cls in listed.items():
+        if name not in unimplemented:
+            assert symmetry.allowed(name)[0] == cls, name
