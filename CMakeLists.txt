@@ -52,6 +52,7 @@ add_test(NAME validate
                  rollup-moment active-hinge end-shear scordelis-lo slit-annular
                  flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
                  thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
+                 mechanochemical-flat
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

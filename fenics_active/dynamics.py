@@ -81,6 +81,7 @@ class Flow:
         min_quality=0.1,
         initial=None,
         mesh_motion="lagrangian",
+        chemistry=None,
     ):
         if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
             raise ValueError(f"the time step must be a positive number, got dt = {dt!r}")
@@ -120,6 +121,21 @@ class Flow:
         self.smoothing = self._mesh_motion(mesh_motion)
         self._altitude0 = self._diameter0 = None  # `_update_cell_sizes`
         self._update_cell_sizes()
+        self.chemistry = chemistry
+        if chemistry is not None:
+            self._bind_chemistry(degree)
+
+    def _bind_chemistry(self, degree):
+        """The species' transport on this flow's steps (`chemistry.Chemistry`); with ALE,
+        their remap from the Lagrangian step's nodes to the slid ones."""
+        if self.chemistry.degree != degree:
+            raise ValueError(
+                f"the species are of degree {self.chemistry.degree}, the flow of degree {degree}"
+            )
+        self._x_lagrangian = self.x.copy() if self.smoothing is not None else None
+        self.chemistry.bind(
+            self.problem, self._x_lagrangian, self.x if self.smoothing is not None else None
+        )
 
     def _mesh_motion(self, kind):
         if kind == "lagrangian":
@@ -165,6 +181,8 @@ class Flow:
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
         self._force = 0.0
         self._update_cell_sizes()
+        if self.chemistry is not None:
+            self.chemistry.reset()
 
     def checkpoint(self, path) -> None:
         """Write the state (positions, last step, multipliers, time, dt) to ``path``.npz
@@ -186,7 +204,8 @@ class Flow:
         )
 
     def _state(self) -> dict:
-        return {"x": self.x, "start": self.x_start, "step": self.u}
+        chemistry = {} if self.chemistry is None else self.chemistry.functions()
+        return {"x": self.x, "start": self.x_start, "step": self.u, **chemistry}
 
     def restart(self, path) -> None:
         """Continue from a `checkpoint` written by a run of the same set-up, on any number of
@@ -252,9 +271,17 @@ class Flow:
             solver.restore(previous)
             self.u.x.array[:] *= dt / first_dt  # the predictor scaled to the shorter step
             self.dt.value = dt
+        if self.chemistry is not None:
+            self.chemistry.advance(log)
         self.x.x.array[:] += self.u.x.array
         if self.smoothing is not None:
+            if self.chemistry is not None:
+                self._x_lagrangian.x.array[:] = self.x.x.array
             self.smoothing.apply()
+            if self.chemistry is not None:
+                self.chemistry.remap(log)
+        if self.chemistry is not None:
+            self.chemistry.accept()
         self._update_cell_sizes()
         self.time += dt
         self.steps += 1

@@ -137,3 +137,26 @@ class NormalFriction:
         vn = ufl.dot(state.u, n) / state.dt
         xi = _constant(state.mesh, self.xi)
         return -xi * vn * ufl.dot(n, v) * state.cur.area_ratio * measures.dx
+
+
+@dataclass
+class TangentialFriction:
+    """External tangential friction f = -ξ (v - v_n n), per unit current area (a substrate
+    or the surrounding gel: Bois, Jülicher & Grill 2011's γ). Needs a time-dependent run
+    (`dynamics.Flow`): v = Δx/Δt. Not scaled by the load factor."""
+
+    xi: float
+    scaled = False
+
+    def __post_init__(self):
+        if not (np.isfinite(self.xi) and self.xi >= 0):
+            raise ValueError(f"tangential friction xi must be finite and >= 0, got {self.xi!r}")
+
+    def work(self, state, v, measures):
+        if state.dt is None:
+            raise ValueError("tangential friction needs a time step: use dynamics.Flow")
+        n = state.cur.n
+        velocity = state.u / state.dt
+        tangential = velocity - ufl.dot(velocity, n) * n
+        xi = _constant(state.mesh, self.xi)
+        return -xi * ufl.dot(tangential, v) * state.cur.area_ratio * measures.dx

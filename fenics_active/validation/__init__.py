@@ -105,7 +105,13 @@ class RunStats:
 
 def load_cases() -> dict[str, Callable]:
     """Import the modules that register cases; the registry."""
-    from fenics_active.validation import chiral, elastic, snapthrough, viscous  # noqa: F401
+    from fenics_active.validation import (  # noqa: F401
+        chiral,
+        elastic,
+        mechanochemistry,
+        snapthrough,
+        viscous,
+    )
 
     return CASES
 
