@@ -8,6 +8,10 @@ After a converged step x^{n+1} = x^n + Δx: material points ride on the mesh nod
 (``mesh_motion="lagrangian"``), or, with ``mesh_motion="ale"``, the nodes then slide
 tangentially to keep the triangles well shaped (`ale.TangentialSmoothing`; fluid laws only).
 
+Concentration fields (`chemistry.Chemistry`, ``chemistry=``) are advanced after each
+converged mechanical step with that step's flow, remapped after an ALE slide, and saved in
+the checkpoints (staggered: the mechanics of a step sees the concentrations at its start).
+
 A failed solve is undone and retried with half the step (down to ``min_dt``); the step grows
 back after easy solves. After each step the shape quality of every cell (`geometry.quality`)
 is checked: below ``min_quality`` the run stops with `MeshQualityError`, leaving x at the

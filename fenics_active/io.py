@@ -145,9 +145,10 @@ def write_json(filename, data, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
 class FlowOutput:
     """XDMF time series of a `dynamics.Flow`: the displacement x - X of the mesh (for
     ParaView's Warp By Vector), the velocity Δx/Δt, the mean curvature, the entropy production
-    density Tπ (`entropy.production`) and any extra scalar UFL expressions in ``extra``."""
+    density Tπ (`entropy.production`) and any extra scalar UFL expressions in ``extra``;
+    ``append`` continues the series of a killed run (`XDMFSeries`)."""
 
-    def __init__(self, flow, filename, extra=None):
+    def __init__(self, flow, filename, extra=None, append=False):
         from fenics_active import entropy
         from fenics_active import fields as fl
 
@@ -165,7 +166,7 @@ class FlowOutput:
         self.velocity = dolfinx.fem.Function(self.vector, name="velocity")
         self._start = dolfinx.fem.Function(self.vector)
         self._start.interpolate(lambda p: p)
-        self.series = XDMFSeries(mesh, filename)
+        self.series = XDMFSeries(mesh, filename, append=append)
 
     def write(self, t: float) -> None:
         self.displacement.interpolate(self.flow.x)

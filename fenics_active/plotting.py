@@ -43,9 +43,10 @@ def _local_grid(position, scalar):
     return topology, cell_types[:ncells], np.stack(points, axis=1), values
 
 
-def snapshot(position, filename, scalar=None, name="", title="", camera=None):
+def snapshot(position, filename, scalar=None, name="", title="", camera=None, clim=None):
     """Render the surface at ``position`` (a vector Lagrange Function of the positions),
-    coloured by ``scalar`` (a Function or UFL expression, or None); rank 0 writes the PNG."""
+    coloured by ``scalar`` (a Function or UFL expression, or None) over the range ``clim``
+    (default: the values'; fix it to compare frames); rank 0 writes the PNG."""
     comm = position.function_space.mesh.comm
     parts = comm.gather(_local_grid(position, scalar), root=0)
     if comm.rank != 0:
@@ -75,6 +76,7 @@ def snapshot(position, filename, scalar=None, name="", title="", camera=None):
             cmap="viridis",
             smooth_shading=True,
             scalar_bar_args={"title": name},
+            clim=clim,
         )
     else:
         plotter.add_mesh(grid, color="lightsteelblue", smooth_shading=True)

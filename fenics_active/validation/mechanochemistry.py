@@ -137,3 +137,71 @@ def mechanochemical_flat(level: str):
     out.append((f"critical activity zeta dmu0 at q* = {q_star:.4f}", threshold, P_c))
     stats.stop()
     return [record("mechanochemical-flat", q, v, ref, 2e-2, stats) for q, v, ref in out]
+
+
+# The self-organised ring of demos/self_organised_constriction.py (Mietke, Jülicher &
+# Sbalzarini, PNAS 116, 29, 2019, with friction in place of their surrounding fluid): a
+# viscous sphere whose tension ζΔμ0 f(c), f = c/(c + c0), is set by a regulator of diffusivity
+# D and turnover k; volume held. On the flat surface's σ(q) with q² = l(l+1)/R² and
+# P = ζΔμ0 f'(c0) c0 = ζΔμ0/4 these parameters put l = 2 first (σ_1, σ_2, σ_3 ≈ 1.1, 1.6,
+# 1.6 at P = 12), ahead of the uniform state's stability limit P_c = 8.4.
+SPHERE = dict(R=1.0, eta=1.0, eta_b=1.0, eta_c=0.01, kappa=0.01, gamma=1.0, xi=1.0)
+SPHERE.update(D=0.05, k=3.6, c0=1.0, dmu0=48.0, noise=0.02, seed=7)
+
+
+def noise(x, p=SPHERE):
+    """A fixed smooth random field of unit size (plane waves of random directions and
+    phases, |k| 2 … 4 / R): the same on any rank count, no pattern prescribed."""
+    rng = np.random.default_rng(p["seed"])
+    total = np.zeros(x.shape[1])
+    for _ in range(12):
+        k = rng.normal(size=3)
+        k *= rng.uniform(2.0, 4.0) / (np.linalg.norm(k) * p["R"])
+        total += np.cos(k @ x + rng.uniform(0, 2 * np.pi))
+    return total / np.sqrt(6.0)
+
+
+def _seed(x, kind, p):
+    if kind == "ring":
+        z = x[2] / np.linalg.norm(x, axis=0)
+        return -(3 * z**2 - 1) / 2
+    return noise(x, p)
+
+
+def self_organised_sphere(h, comm=None, dt=0.02, max_dt=0.05, p=SPHERE, seed="noise"):
+    """(flow, chemistry) of the self-organising sphere (above), not yet stepped. ``seed``:
+    "noise" (`noise`) or "ring", the axisymmetric l = 2 seed −P2(z/R) of an axisymmetric
+    computation such as Mietke et al.'s."""
+    from fenics_active.constraints import EnclosedVolume
+    from fenics_active.laws import Helfrich
+    from geometries import closed
+
+    comm = comm or MPI.COMM_WORLD
+    surface = closed.sphere(p["R"], h=h, order=2, comm=comm)
+    c0 = p["c0"]
+    regulator = Species(
+        "c",
+        initial=lambda x: c0 * (1 + p["noise"] * _seed(x, seed, p)),
+        diffusivity=p["D"],
+        turnover=p["k"],
+        target=c0,
+    )
+    chemistry = Chemistry(surface.mesh, [regulator])
+    c = chemistry["c"]
+    laws = [
+        ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
+        Helfrich(kappa=p["kappa"]),
+        ActiveSurface(p["dmu0"] * c / (c + c0), zeta=1.0),
+    ]
+    loads = [TangentialFriction(p["gamma"]), NormalFriction(p["xi"])]
+    flow = Flow(
+        surface,
+        laws,
+        dt,
+        loads=loads,
+        constraints=[EnclosedVolume()],
+        max_dt=max_dt,
+        mesh_motion="ale",
+        chemistry=chemistry,
+    )
+    return flow, chemistry

@@ -1,0 +1,206 @@
+# ---
+# jupytext:
+#   text_representation:
+#     extension: .py
+#     format_name: percent
+# ---
+
+# %% [markdown]
+# # A contractile ring that makes itself
+#
+# A cell cortex whose active tension is set by a regulator (myosin, say) that the cortex's
+# own flow carries (Mietke, Jülicher & Sbalzarini, PNAS 116, 29, 2019; Bois, Jülicher &
+# Grill 2011 on a flat surface). Nothing prescribes where the tension is high: regions of
+# high tension pull cortex, and regulator with it, towards themselves, diffusion and
+# turnover smooth the regulator out, and above a critical activity the uniform state breaks
+# up. Here a viscous sphere (η, η_b, a small bending viscosity and rigidity), friction with
+# its surroundings (γ tangential, ξ normal: a stand-in for the cytoplasm and medium that
+# Mietke et al. resolve), its volume held, and the tension ζΔμ0 c/(c + c0) of a regulator
+# c with diffusivity D and turnover k (`chemistry.Species`), carried by the flow on an ALE
+# mesh (`dynamics.Flow(..., chemistry=...)`). Paper labels: `ConstitutiveEquationtij`
+# (ζΔμ), `ConcentrationBalanceEquation`.
+#
+# The regulator starts uniform up to 1 %: `--seed ring` (default) a slight equatorial
+# excess, the axisymmetric setting of Mietke et al.'s computations; `--seed noise` random
+# smooth noise. What happens (measured, see the README): from the ring seed the excess
+# grows into a ring at the equator and the ring contracts, but as it contracts it slides
+# towards a pole and closes there, not at the equator (in 3D nothing holds it in the
+# middle: the furrow-position instability of Sedzinski et al., Nature 476, 462, 2011, and
+# the up-down mode of the `cortex-ring` case); from noise the regulator gathers into one
+# spot instead, so a ring from noise alone is not what this model makes.
+#
+# Run: `mpirun -n 2 python demos/self_organised_constriction.py [--quick] [--seed noise]
+# [--restart]`. Output in `output/self_organised_constriction/`: XDMF (displacement,
+# velocity, curvature, entropy production, regulator), CSV (ring radius and height, regulator,
+# volume against time), PNG (frames and the ring radius against time). A checkpoint every
+# 10 steps; `--restart` continues a killed run.
+
+# %%
+import argparse
+import pathlib
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import compat, io, plotting, solvers
+from fenics_active.dynamics import MeshQualityError, TimeStepError
+from fenics_active.validation import mechanochemistry
+
+parser = argparse.ArgumentParser(description="a contractile ring that makes itself")
+parser.add_argument("--quick", action="store_true", help="coarse mesh, the ring's formation")
+parser.add_argument("--seed", choices=("ring", "noise"), default="ring")
+parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
+parser.add_argument("--out", default="output/self_organised_constriction")
+args, _ = parser.parse_known_args()
+comm = MPI.COMM_WORLD
+say = solvers.root_print(comm)
+out = pathlib.Path(args.out)
+t_start = time.perf_counter()
+h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0)
+
+# %% [markdown]
+# ## The sphere, its laws and its regulator
+# `mechanochemistry.self_organised_sphere` builds the scene (parameters in
+# `mechanochemistry.SPHERE`: P = ζΔμ0 f'(c0) c0 = 12 against the flat surface's critical
+# 8.4, the l = 2 pattern the fastest).
+
+# %%
+flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
+c = chemistry["c"]
+volume = flow.problem.constraints[0]
+volume_form = compat.form(volume.value)
+output = io.FlowOutput(
+    flow, out / "self_organised_constriction.xdmf", extra={"regulator": c}, append=args.restart
+)
+rows = io.read_csv(out / "self_organised_constriction.csv", comm) if args.restart else []
+if args.restart:
+    flow.restart(out / "checkpoint")
+    say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
+
+# %% [markdown]
+# ## What to measure
+# The ring is where the regulator is high: the nodes above the middle of its range. Its
+# radius is their mean distance from the z axis through the centre of the surface's bounding
+# box, its height their mean z above that centre (0 for a ring at the equator).
+
+# %%
+
+
+def measures():
+    x = flow.x.x.array.reshape(-1, 3)
+    owned = flow.x.function_space.dofmap.index_map.size_local
+    x, cv = x[:owned], c.x.array[:owned]
+    xs, cs = np.concatenate(comm.allgather(x)), np.concatenate(comm.allgather(cv))
+    centre = (xs.max(axis=0) + xs.min(axis=0)) / 2  # of the bounding box (nodes cluster)
+    high = cs > (cs.max() + cs.min()) / 2
+    rho = np.hypot(xs[:, 0] - centre[0], xs[:, 1] - centre[1])
+    saved = flow.u.x.array.copy()
+    flow.u.x.array[:] = 0.0
+    vol = comm.allreduce(compat.assemble_scalar(volume_form), op=MPI.SUM)
+    flow.u.x.array[:] = saved
+    return {
+        "time": flow.time,
+        "ring_radius": float(rho[high].mean()),
+        "ring_height": float(xs[high, 2].mean() - centre[2]),
+        "centre": centre,
+        "regulator_max": float(cs.max()),
+        "regulator_min": float(cs.min()),
+        "volume_change": vol / volume.target - 1,
+    }
+
+
+def record(entry=None):
+    row = measures()
+    centre = row.pop("centre")
+    row.update(
+        snes_iterations=entry.iterations if entry else 0,
+        dofs=flow.problem.solver.dofs,
+        ranks=comm.size,
+        wall_s=time.perf_counter() - t_start,
+    )
+    rows.append(row)
+    io.write_csv(out / "self_organised_constriction.csv", rows, comm)
+    output.write(flow.time)
+    return row, centre
+
+
+# %% [markdown]
+# ## Run
+# Backward Euler with step control; the run stops when the ring has contracted to 0.3 R,
+# when the regulator exceeds 20 c0 (a collapsing spot), at `t_end`, or where the solver
+# cannot go on (the step falls below its minimum; the last
+# good state is on disk). Frames: the start, the ring when the regulator has doubled, the
+# ring half contracted, the end.
+
+# %%
+frames = []
+
+
+def frame(label, centre):
+    """A side view centred on the surface, the regulator on one colour scale throughout."""
+    name = out / f"frame_{len(frames)}.png"
+    camera = [tuple(centre + np.array([6.0, 0.0, 0.0])), tuple(centre), (0.0, 0.0, 1.0)]
+    plotting.snapshot(
+        flow.x, name, scalar=c, name="regulator / c0", title=label, camera=camera, clim=(0.5, 3.0)
+    )
+    frames.append((name, label))
+
+
+triggers = [
+    ("regulator doubled", lambda r: r["regulator_max"] > 2.0),
+    ("ring half contracted", lambda r: r["ring_radius"] < 0.6),
+]
+if not args.restart:
+    row, centre = record()
+    frame("t = 0", centre)
+try:
+    # a spot instead of a ring (--seed noise) collapses: stop at 20 c0, the steps crawl there
+    while (
+        flow.time < t_end - 1e-9
+        and rows[-1]["ring_radius"] > 0.3
+        and rows[-1]["regulator_max"] < 20.0
+    ):
+        entry = flow.step()
+        row, centre = record(entry)
+        say(
+            entry.line() + f", ring radius {row['ring_radius']:.3f} at height "
+            f"{row['ring_height']:.3f}, regulator {row['regulator_max']:.2f}"
+        )
+        if flow.steps % 10 == 0:
+            flow.checkpoint(out / "checkpoint")
+        if triggers and triggers[0][1](row):
+            frame(f"t = {flow.time:.2f}: {triggers.pop(0)[0]}", centre)
+except (MeshQualityError, TimeStepError) as error:
+    say(f"stopped: {error}")
+frame(f"t = {flow.time:.2f}: ring {rows[-1]['ring_radius']:.2f} R", centre)
+
+# %% [markdown]
+# ## The picture
+# Side views coloured by the regulator, and the ring's radius and height against time.
+
+# %%
+if comm.rank == 0:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(4 * len(frames), 7.5))
+    for k, (name, label) in enumerate(frames):
+        ax = fig.add_subplot(2, len(frames), k + 1)
+        ax.imshow(mpimg.imread(name)[60:700, 200:1000])
+        ax.set_title(label)
+        ax.axis("off")
+    ax = fig.add_subplot(2, 1, 2)
+    t = [r["time"] for r in rows]
+    ax.plot(t, [r["ring_radius"] for r in rows], label="ring radius / R")
+    ax.plot(t, [r["ring_height"] for r in rows], label="ring height above the centre / R")
+    ax.plot(t, [r["regulator_max"] / 10 for r in rows], ":", label="max regulator / 10 c0")
+    ax.set_xlabel("time (viscous units)")
+    ax.legend()
+    fig.suptitle(f"regulator-driven constriction (seed: {args.seed})")
+    fig.tight_layout()
+    fig.savefig(out / "self_organised_constriction.png", dpi=80)
+say(f"done in {time.perf_counter() - t_start:.1f} s: {out}")
