@@ -52,6 +52,7 @@ add_test(NAME validate
                  rollup-moment active-hinge end-shear scordelis-lo slit-annular
                  flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
                  thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
+                 normal-torque
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
@@ -61,7 +62,7 @@ add_test(NAME validate-plain
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  --membrane plain
                  rollup-moment active-hinge end-shear scordelis-lo slit-annular
-                 flat-elastic-dispersion pinched-cylinder pinched-hemisphere snap-arch
+                 flat-elastic-dispersion pinched-cylinder pinched-hemisphere snap-arch normal-torque
                  --json ${CMAKE_BINARY_DIR}/validation-plain.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

@@ -34,6 +34,27 @@ A fluid has no in-plane shear stiffness either, so its penalty is scaled by the 
 smallest altitudes a_E = 2|T|/(longest edge), which follow the cells as they shrink and
 flatten (`dynamics.Flow`); the other two keep the diameters they are validated with, scaled
 by the change of a_E.
+
+The normal torque with continuous elements (the same method for the in-plane rotation). The
+rotation gradient Ω_i pairs with m_n^i; inside a cell Ω_i = ∂_i φ to first order, with φ the
+in-plane rotation about the normal (`kinematics`), but φ ~ curl u/2 of a C0 field jumps
+across the edges, so the C0 field's rotation gradient has the edge part −[φ] μ_i δ_E, μ the
+conormal from '+' into '-'. Without it H1 and λ form a non-conforming operator that is not
+consistent: on the strip of validation case ``normal-torque`` the answer converged to that
+of H1 = 0 (the mid-line displacement 14 % off on every mesh, P2 and P3). The edge terms,
+per reference edge length, are
+
+    {m_n·μ λ} δ[φ]  +  δ{m_n·μ λ} ([φ] − [φ]_0)  +  β H / h_E ([φ] − [φ]_0) δ[φ]
+
+with [φ] = ψ⁻ − ψ⁺ the jump of the cells' polar rotations about the normal measured in the
+deformed edge frame (`geometry.edge_rotation_jump`: zero where ∇x is continuous across the
+edge, whatever the deformation; the jump of φ to first order), [φ]_0 the jump of the rest
+surface and H the laws' torque stiffness (``torque_scale()``, H1 of a Hookean shell). In
+time-dependent runs the penalty β H_rate/h_E ([φ] − [φ]_ref) δ[φ] on the jump's change over
+the step has H_rate = λ/Δt (``rate_torque_scale``), and the symmetrising term then uses that
+change. The terms exist only where some law supplies m_n: the forms of other problems are
+unchanged. No edge prescribes the in-plane rotation (a clamped edge fixes u and the normal,
+so φ stays free, with the natural condition m_n·ν = 0): there are no boundary terms.
 """
 
 from __future__ import annotations
@@ -42,7 +63,13 @@ from dataclasses import dataclass
 
 import ufl
 
-from fenics_active.geometry import angle_between, edge_angle, edge_tangent
+from fenics_active.geometry import (
+    angle_between,
+    edge_angle,
+    edge_rotation_jump,
+    edge_stretch,
+    edge_tangent,
+)
 
 
 def _sum(terms):
@@ -80,6 +107,11 @@ def _normal_moment(cur, moment, mu, side):
     return ufl.dot(e.T * mu, m * (dual.T * mu))
 
 
+def _conormal_torque(cur, torque, t, side):
+    """m_n·μ on one side of a facet, μ = t × n the deformed conormal from '+' into '-'."""
+    return ufl.dot(cur.e(side) * torque(side), ufl.cross(t, cur.n(side)))
+
+
 def _kink(jump, rate, angle, D, D_smooth):
     """The kink measure of the symmetrising term, zero at the exact solution: the change over
     the step with bending viscosities, the kink itself for laws without a rest state only,
@@ -95,7 +127,7 @@ class InteriorPenalty:
 
     beta: the dimensionless penalty β (the method is consistent for any β; β must be large
     enough for stability: 10 is the common choice for quadratic elements and is not tuned).
-    symmetric: include the symmetrising term δ{m̄_μμ λ}(θ - θ0).
+    symmetric: include the symmetrising terms δ{m̄_μμ λ}(θ - θ0) and δ{m_n·μ λ}([φ] − [φ]_0).
     """
 
     beta: float = 10.0
@@ -151,6 +183,22 @@ class InteriorPenalty:
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
         return self._terms(mean_moment, kink, u, v, penalties) * ds
+
+    def torque(self, state, torque, v, H, N, dS, H_rate=None):
+        """Terms of the in-plane rotation's jump on the interior edges (module docstring):
+        ``torque`` m_n^i, ``H`` the torque stiffness of the jump against the rest surface
+        (`problem.ShellProblem.torque_scale`), ``H_rate`` that of its change over the step
+        (`problem.ShellProblem.rate_torque_scale`)."""
+        cur, u = state.cur, state.u
+        t = edge_tangent(cur, N)
+        mean = (_conormal_torque(cur, torque, t, "+") + _conormal_torque(cur, torque, t, "-")) / 2
+        jump = edge_rotation_jump(cur, N)
+        elastic = jump - edge_rotation_jump(state.rest, N)
+        rate = None if H_rate is None else jump - edge_rotation_jump(state.ref, N)
+        h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
+        penalties = [(H, elastic, h), (H_rate, rate, h)]
+        measure = elastic if rate is None else rate
+        return self._terms(edge_stretch(cur, N) * mean, measure, u, v, penalties) * dS
 
     def _sizes(self):
         """(h_T, a_T): the diameters of the elastic and viscous penalties, and the smallest

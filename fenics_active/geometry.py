@@ -86,6 +86,43 @@ def edge_tangent(geom: SurfaceGeometry, reference_normal):
     return t / ufl.sqrt(ufl.dot(t, t))
 
 
+def edge_stretch(geom: SurfaceGeometry, reference_normal):
+    """λ = dl/ds0 of an interior edge: the length of the mapped reference tangent τ_0."""
+    nu0 = ufl.FacetNormal(geom.mesh)
+    t = ufl.dot(ufl.grad(geom.x)("+"), ufl.cross(reference_normal("+"), nu0("+")))
+    return ufl.sqrt(ufl.dot(t, t))
+
+
+def _cell_rotation(geom: SurfaceGeometry, reference_normal, side):
+    """ψ of one side of an interior edge (`edge_rotation_jump`)."""
+    nu0 = ufl.FacetNormal(geom.mesh)
+    c = nu0("+") if side == "+" else -nu0("-")  # the reference conormal from '+' into '-'
+    t = edge_tangent(geom, reference_normal)
+    Fc = ufl.dot(ufl.grad(geom.x)(side), c)
+    m = ufl.cross(t, geom.n(side))
+    return ufl.atan2(ufl.dot(t, Fc), ufl.dot(m, Fc) + edge_stretch(geom, reference_normal))
+
+
+def edge_rotation_jump(geom: SurfaceGeometry, reference_normal):
+    """Jump [φ] = ψ⁻ − ψ⁺ of the in-plane rotation about the normal across an interior edge.
+
+    On each side the cell's tangent map F = ∇_s x takes the reference edge frame (c, τ_0),
+    c the reference conormal pointing from '+' into '-' and τ_0 = N × c the edge tangent, to
+    F c = b m + a t and F τ_0 = λ t, with t = F τ_0/λ the deformed edge tangent (common to
+    both sides: x is continuous) and m = t × n, the deformed conormal in that cell's tangent
+    plane. In these frames F = [[b, 0], [a, λ]], whose polar rotation is by the angle
+    ψ = atan2(a, b + λ) about n. The frames (c, τ_0, N) and (m, t, n) of the two sides
+    differ only by rotations about the edge (the kinks θ0, θ of `edge_angle`), so ψ⁻ − ψ⁺ is
+    the jump of the cells' in-plane rotations, a polar rotation about n that no rotation
+    about the edge contributes to. It is invariant under rigid motions, vanishes wherever
+    F is continuous across the edge (a smooth field, whatever its deformation) and, to first
+    order in u on a flat sheet, is the jump of φ = (∂_x u_y − ∂_y u_x)/2 along c, whose
+    gradient is the rotation gradient Ω_i of `kinematics`: ψ = (∂_c u_τ + ∂_τ u_c)/2, and the
+    frame turns by −∂_τ u_c, the same on both sides.
+    """
+    return _cell_rotation(geom, reference_normal, "-") - _cell_rotation(geom, reference_normal, "+")
+
+
 def edge_angle(geom: SurfaceGeometry, reference_normal):
     """Signed angle θ between the normals of the two cells of an interior edge.
 

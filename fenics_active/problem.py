@@ -108,6 +108,18 @@ def _membrane_split(laws, membrane, membrane_quadrature_degree):
     return kept, (E1, E2)
 
 
+def _stiffness(mesh, scales):
+    """The sum of edge stiffnesses ``scales``, zeros left out: a Constant for numbers (new
+    moduli reuse the compiled form), a UFL expression, or None if nothing is left."""
+    scales = [s for s in scales if not (isinstance(s, (int, float)) and s == 0)]
+    if not scales:
+        return None
+    total = sum(scales[1:], scales[0])
+    if isinstance(total, (int, float)):
+        return dolfinx.fem.Constant(mesh, PETSc.ScalarType(total))
+    return total
+
+
 class ShellProblem:
     """Displacement u in P``degree`` vectors on the surface.
 
@@ -251,6 +263,23 @@ class ShellProblem:
             return dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(fluid)) if fluid > 0 else None
         return fluid
 
+    def torque_scale(self):
+        """H of the edge penalty on the in-plane rotation's jump against the rest surface:
+        Σ of the laws' normal-torque stiffnesses (``torque_scale()``, H1 of a Hookean shell),
+        a Constant, a UFL expression or None."""
+        scales = [law.torque_scale() for law in self.laws if hasattr(law, "torque_scale")]
+        return _stiffness(self.mesh, scales)
+
+    def rate_torque_scale(self):
+        """H of the edge penalty on the jump's change over a step (None in quasi-static
+        problems): Σ λ/dt of the viscous laws (``rate_torque_scale(state)``)."""
+        scales = [
+            law.rate_torque_scale(self.state)
+            for law in self.laws
+            if hasattr(law, "rate_torque_scale")
+        ]
+        return _stiffness(self.mesh, scales)
+
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
         reduced = self._membrane_md is not None
@@ -270,6 +299,9 @@ class ShellProblem:
                 target = lambda geom, b=b: b.target_normal(s, geom)  # noqa: E731
                 edge = ms.ds(b.tag)
                 R += self.penalty.constrained(s, st.moment, v, D, N, target, edge, **penalties)
+        if st.normal_torque is not None:
+            H, H_rate = self.torque_scale(), self.rate_torque_scale()
+            R += self.penalty.torque(s, st.normal_torque, v, H, N, dS, H_rate)
         for load in self.loads:
             if hasattr(load, "work"):
                 factor = self.load_factor if getattr(load, "scaled", True) else 1.0

@@ -60,3 +60,20 @@ def test_odd_viscosity_reference_is_the_derived_flow():
     for eta_PC in (0.8, -0.3, 0.0):
         derived = ns["exact"](p["R"], p["eta"], p["eta_b"], eta_PC, p["zeta"], p["dmu0"])
         assert np.allclose(chiral.odd_exact(eta_PC), derived, rtol=1e-14)
+
+
+def test_normal_torque_reference_is_the_derived_strip():
+    sp = pytest.importorskip("sympy")
+    ns = runpy.run_path(str(DERIVATIONS / "normal_torque.py"))  # asserts the exact solution
+    from fenics_active.validation import torque
+
+    p = torque.STRIP
+    values = {ns["W"]: p["W"], ns["E1"]: p["E1"], ns["f"]: p["f"], ns["ell"]: p["ell"]}
+    U = ns["exact"].subs(values)
+    phi = -sp.diff(U, ns["y"]) / 2
+    for y in (0.0, 0.05, p["ell"], 0.4, 0.5, 0.9):
+        assert np.isclose(torque.strip_exact(y), float(U.subs(ns["y"], y)), rtol=1e-13)
+        assert np.isclose(
+            torque.strip_rotation(y), float(phi.subs(ns["y"], y)), rtol=1e-12, atol=1e-15
+        )
+    assert np.isclose(2 * p["E1"] * p["ell"] ** 2, 1 / 32)  # H1 of the case

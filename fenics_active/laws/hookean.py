@@ -10,10 +10,11 @@ K_C, H_C, H̄_C need C; E_PC, F_PC, H_PC need PC. A shell at equilibrium has G_C
 H_C = H̄_C (then its stresses derive from an energy; tests/test_symmetry.py checks that the
 tangent is symmetric then and not otherwise); E_PC, F_PC, H_PC are odd moduli, which do no
 work on a deformation of their own kind (P(u):u = 0) and exist only out of equilibrium. The
-normal torques share H1's discretisation (the rotation gradient of the cell, without edge
-terms for its jumps; issue 12 item 2), and E_PC uses the displacement strain also where a
-problem discretises the E1, E2 membrane in the Regge space. The chiral and odd moduli take
-either sign; no admissibility is checked for them.
+normal torques share H1's discretisation (the rotation gradient of the cell, with the edge
+terms of the in-plane rotation's jump of `forms.InteriorPenalty.torque`, penalised by H1
+alone; validated for H1 by case ``normal-torque``), and E_PC uses the displacement strain
+also where a problem discretises the E1, E2 membrane in the Regge space. The chiral and odd
+moduli take either sign; no admissibility is checked for them.
 
 Large deformation (a departure from the paper, which states the law to first order in u):
 the same expressions are taken as Lagrangian stresses of the Green–Lagrange strain u_ij, the
@@ -125,6 +126,11 @@ class HookeanShell:
         (the edge penalty must not vanish then)."""
         m = self.moduli
         return m.get("F1", 0.0) + m.get("F2", 0.0)
+
+    def torque_scale(self):
+        """H1: the stiffness of the edge penalty on the in-plane rotation's jump
+        (`forms.InteriorPenalty.torque`)."""
+        return self.moduli.get("H1", 0.0)
 
     def membrane_moduli(self):
         """(E1, E2) of the membrane energy (zeros where absent), for a problem that

@@ -84,6 +84,12 @@ class ViscousSurface:
         scale = [as_ufl(c[k], state.mesh) for k in ("eta_c", "eta_cb") if k in c]
         return sum(scale[1:], scale[0]) / state.dt
 
+    def rate_torque_scale(self, state):
+        """λ/dt: the stiffness of the edge penalty on the in-plane rotation's jump over a
+        step (`forms.InteriorPenalty.torque`)."""
+        lam = self.coefficients.get("lam")
+        return 0.0 if lam is None else as_ufl(lam, state.mesh) / state.dt
+
     def stresses(self, state) -> Stresses:
         c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
         v, Cdot, omega = state.rates()

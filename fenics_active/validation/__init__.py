@@ -105,7 +105,7 @@ class RunStats:
 
 def load_cases() -> dict[str, Callable]:
     """Import the modules that register cases; the registry."""
-    from fenics_active.validation import chiral, elastic, snapthrough, viscous  # noqa: F401
+    from fenics_active.validation import chiral, elastic, snapthrough, torque, viscous  # noqa: F401
 
     return CASES
 
