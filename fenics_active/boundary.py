@@ -69,12 +69,16 @@ class SimplySupported:
 class Symmetry:
     """A symmetry plane with normal along coordinate ``axis``: u_axis = 0 and n·e_axis = 0.
 
-    The surface must meet the plane at right angles in the reference configuration.
+    The surface must meet the plane at right angles in the reference configuration. The
+    in-plane rotation about the normal vanishes there too (``holds_in_plane_rotation``: a
+    mirror image turns the other way), imposed weakly by
+    `forms.InteriorPenalty.torque_mirrored` where a law supplies a normal torque.
     """
 
     tag: int
     axis: int
     prescribes_rotation = True
+    holds_in_plane_rotation = True
 
     def dirichlet(self, V, surface):
         return _fix(V, surface, self.tag, (self.axis,))

@@ -53,8 +53,12 @@ surface and H the laws' torque stiffness (``torque_scale()``, H1 of a Hookean sh
 time-dependent runs the penalty β H_rate/h_E ([φ] − [φ]_ref) δ[φ] on the jump's change over
 the step has H_rate = λ/Δt (``rate_torque_scale``), and the symmetrising term then uses that
 change. The terms exist only where some law supplies m_n: the forms of other problems are
-unchanged. No edge prescribes the in-plane rotation (a clamped edge fixes u and the normal,
-so φ stays free, with the natural condition m_n·ν = 0): there are no boundary terms.
+unchanged. A symmetry plane holds the in-plane rotation: the mirror image of a cell turns by
+−ψ (a rotation about a normal lying in the plane changes sign under the reflection), so a
+field continuous with its image has φ = 0 there, and such edges (``holds_in_plane_rotation``)
+carry half the terms of an interior edge between the cell and its image, [φ] = −2ψ and
+{m_n·μ} = m_n·μ (`InteriorPenalty.torque_mirrored`). Other edges leave φ free (a clamped
+edge fixes u and the normal only), with the natural condition m_n·ν = 0.
 """
 
 from __future__ import annotations
@@ -65,6 +69,7 @@ import ufl
 
 from fenics_active.geometry import (
     angle_between,
+    boundary_edge_rotation,
     edge_angle,
     edge_rotation_jump,
     edge_stretch,
@@ -199,6 +204,20 @@ class InteriorPenalty:
         penalties = [(H, elastic, h), (H_rate, rate, h)]
         measure = elastic if rate is None else rate
         return self._terms(edge_stretch(cur, N) * mean, measure, u, v, penalties) * dS
+
+    def torque_mirrored(self, state, torque, v, H, N, ds, H_rate=None):
+        """The terms of `torque` on boundary edges in a symmetry plane, against the mirror
+        image of the cell (module docstring), halved: the image turns by −ψ."""
+        cur, u = state.cur, state.u
+        t = ufl.dot(ufl.grad(cur.x), ufl.cross(N, ufl.FacetNormal(state.mesh)))
+        stretch = ufl.sqrt(ufl.dot(t, t))
+        mean = ufl.dot(cur.e * torque, ufl.cross(t / stretch, cur.n))
+        psi = boundary_edge_rotation(cur, N)
+        elastic = -2 * (psi - boundary_edge_rotation(state.rest, N))
+        rate = None if H_rate is None else -2 * (psi - boundary_edge_rotation(state.ref, N))
+        penalties = [(H, elastic, self.cell_diameter), (H_rate, rate, self.cell_diameter)]
+        measure = elastic if rate is None else rate
+        return self._terms(stretch * mean, measure, u, v, penalties) / 2 * ds
 
     def _sizes(self):
         """(h_T, a_T): the diameters of the elastic and viscous penalties, and the smallest

@@ -93,14 +93,27 @@ def edge_stretch(geom: SurfaceGeometry, reference_normal):
     return ufl.sqrt(ufl.dot(t, t))
 
 
+def _rotation_in_edge_frame(F, c, t, stretch, n):
+    """ψ = atan2(a, b + λ) of F c = b m + a t, m = t × n (`edge_rotation_jump`)."""
+    Fc = ufl.dot(F, c)
+    return ufl.atan2(ufl.dot(t, Fc), ufl.dot(ufl.cross(t, n), Fc) + stretch)
+
+
 def _cell_rotation(geom: SurfaceGeometry, reference_normal, side):
     """ψ of one side of an interior edge (`edge_rotation_jump`)."""
     nu0 = ufl.FacetNormal(geom.mesh)
     c = nu0("+") if side == "+" else -nu0("-")  # the reference conormal from '+' into '-'
-    t = edge_tangent(geom, reference_normal)
-    Fc = ufl.dot(ufl.grad(geom.x)(side), c)
-    m = ufl.cross(t, geom.n(side))
-    return ufl.atan2(ufl.dot(t, Fc), ufl.dot(m, Fc) + edge_stretch(geom, reference_normal))
+    t, stretch = edge_tangent(geom, reference_normal), edge_stretch(geom, reference_normal)
+    return _rotation_in_edge_frame(ufl.grad(geom.x)(side), c, t, stretch, geom.n(side))
+
+
+def boundary_edge_rotation(geom: SurfaceGeometry, reference_normal):
+    """ψ of the cell of a boundary edge (`edge_rotation_jump`), c the outward conormal."""
+    nu0 = ufl.FacetNormal(geom.mesh)
+    F = ufl.grad(geom.x)
+    t = ufl.dot(F, ufl.cross(reference_normal, nu0))
+    stretch = ufl.sqrt(ufl.dot(t, t))
+    return _rotation_in_edge_frame(F, nu0, t / stretch, stretch, geom.n)
 
 
 def edge_rotation_jump(geom: SurfaceGeometry, reference_normal):

@@ -18,7 +18,10 @@ membrane give these errors to two digits):
 
 Without them the answer converges to that of H1 = 0 (the parabola, u_x = 0.25 at the
 mid-line against 0.2199); with them u converges at h² (P2) and h⁴ (P3), φ at h² and h³.
-β = 3 and 100 instead of 10 change the P2 errors by less than a factor 2.
+β = 3 and 100 instead of 10 change the P2 errors by less than a factor 2. The lower half
+with `boundary.Symmetry` at y = W/2 gives the same errors with the mirrored edge terms
+(`forms.InteriorPenalty.torque_mirrored`); without them, which leaves φ free on the plane,
+P3 converges to u_x = 0.25 there (L2 error of u 6.7e-2 on every mesh).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ import numpy as np
 import ufl
 
 from fenics_active import solvers
-from fenics_active.boundary import SimplySupported
+from fenics_active.boundary import SimplySupported, Symmetry
 from fenics_active.laws import HookeanShell
 from fenics_active.loads import SurfaceForce
 from fenics_active.problem import ShellProblem
@@ -55,17 +58,20 @@ def strip_rotation(y, p=STRIP, sinh=np.sinh):
     return -slope / 2
 
 
-def strip_problem(ny: int, degree: int, p=STRIP, **method):
-    """The strip on (ny/4) × ny cells (ny divisible by 4); ``method``: `ShellProblem`
-    keywords."""
+def strip_problem(ny: int, degree: int, p=STRIP, half=False, **method):
+    """The strip on (ny/4) × ny cells (ny divisible by 4), or with ``half`` its lower half
+    on (ny/4) × (ny/2) cells with a symmetry plane at y = W/2, where U' = 0 (the in-plane
+    rotation vanishes: `boundary.Symmetry`); ``method``: `ShellProblem` keywords."""
     H1 = 2 * p["E1"] * p["ell"] ** 2
     law = HookeanShell(E1=p["E1"], E2=p["E2"], F1=p["F1"], H1=H1)
+    top = Symmetry(flat.TOP, 1) if half else SimplySupported(flat.TOP)
+    width, cells = (p["W"] / 2, ny // 2) if half else (p["W"], ny)
     return ShellProblem(
-        flat.rectangle(p["L"], p["W"], ny // 4, ny, order=1),
+        flat.rectangle(p["L"], width, ny // 4, cells, order=1),
         [law],
         boundary=[
             SimplySupported(flat.BOTTOM),
-            SimplySupported(flat.TOP),
+            top,
             SimplySupported(flat.LEFT, (1, 2)),
             SimplySupported(flat.RIGHT, (1, 2)),
         ],
@@ -77,10 +83,10 @@ def strip_problem(ny: int, degree: int, p=STRIP, **method):
     )
 
 
-def strip_solve(ny: int, degree: int, p=STRIP, **method):
+def strip_solve(ny: int, degree: int, p=STRIP, half=False, **method):
     """(problem, RunStats) after the linear solve of `strip_problem`."""
     stats = RunStats()
-    problem = strip_problem(ny, degree, p, **method)
+    problem = strip_problem(ny, degree, p, half, **method)
     cont = problem.continuation(
         control=solvers.StepControl(initial=1.0, predictor=False),
         log=solvers.root_print(problem.mesh.comm),
@@ -115,7 +121,8 @@ def strip_errors(problem, p=STRIP) -> dict:
 def normal_torque(level: str):
     """The strip of `strip_problem`, P3 (the default method): u_x at the mid-line and at
     y = ℓ against U (full: 16 cells across, ≤ 1e-3; coarse: 8, 1e-2), both 12–18 % away from
-    the answer without H1, and the L2 error of the in-plane rotation φ (≤ 1e-3, 1e-2)."""
+    the answer without H1, and the L2 error of the in-plane rotation φ (≤ 1e-3, 1e-2); the
+    lower half with a symmetry plane at y = W/2: u_x there."""
     ny, tol = (16, 1e-3) if level == "full" else (8, 1e-2)
     problem, stats = strip_solve(ny, 3)
     p = STRIP
@@ -126,4 +133,8 @@ def normal_torque(level: str):
         out.append(record("normal-torque", quantity, value, strip_exact(y), tol, stats))
     error = strip_errors(problem)["phi"]
     out.append(bound("normal-torque", "relative L2 error of the rotation phi", error, tol, stats))
+    half, stats = strip_solve(ny, 3, half=True)
+    value = half.evaluate((p["L"] / 2, p["W"] / 2, 0.0))[0]
+    quantity = "half strip: u_x at the symmetry plane"
+    out.append(record("normal-torque", quantity, value, strip_exact(p["W"] / 2), tol, stats))
     return out
