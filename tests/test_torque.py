@@ -3,6 +3,7 @@
 and Jacobians against finite differences of the residual at strongly deformed states."""
 
 import numpy as np
+import pytest
 from test_variations import _jacobian_check
 
 from fenics_active.boundary import Clamped
@@ -20,8 +21,10 @@ def test_normal_torque_case_coarse():
     assert len(records) == 4 and not failed
 
 
-def test_strip_jacobian_at_a_sheared_and_bent_state(comm):
-    problem = torque.strip_problem(8, 3)  # the compiled forms of the coarse case
+@pytest.mark.parametrize("half", [False, True])
+def test_strip_jacobian_at_a_sheared_and_bent_state(comm, half):
+    """The interior terms, and with ``half`` those of the symmetry plane."""
+    problem = torque.strip_problem(8, 3, half=half)  # the compiled forms of the coarse case
     problem.u.interpolate(
         lambda x: np.stack(
             [0.3 * np.sin(3 * x[1]) + 0.1 * x[0], 0.2 * x[0] * x[1], 0.1 * x[1] ** 2]
