@@ -58,8 +58,7 @@ def test_each_coefficient_belongs_where_the_paper_lists_it():
     assert set(PAPER) == set(symmetry.TERMS)
     for k, cls in PAPER.items():
         assert symmetry.allowed(k)[0] == cls and symmetry.allowed(k)[-1] == "UD+C", k
-    # the fuel flux j^i is a vector like ∂^i Δμ: its terms must transform alike
-    symmetry.SIGNATURES.setdefault("j", symmetry.SIGNATURES["grad"])
+    # the fuel flux j^i (label ConstitutiveEquationj) is a vector in the surface
     for k, term in SECOND_TERMS.items():
         assert symmetry.term_requires(*term) == symmetry.required(k), k
 

@@ -66,6 +66,7 @@ def _signature(*factors):
 
 
 SIGNATURES["mbar"] = _signature("m", "epsilon")
+SIGNATURES["j"] = SIGNATURES["v"]  # a flux in the surface: a density times a velocity
 
 
 def _preserved_sets():
