@@ -120,3 +120,24 @@ def test_mechanochemical_jacobian_after_the_mesh_has_moved(comm):
         run.flow.step()
     assert np.abs(run.flow.u.x.array).max() > 1e-5
     assert _jacobian_check(run.flow.problem) < 1e-6
+
+
+def test_a_viscosity_that_depends_on_the_concentration(comm):
+    """η = η0 (1 + c) with c carried by the flow: the Jacobian (mechanics at fixed c)
+    matches finite differences after the mesh and the concentration have moved."""
+    import ufl
+    from test_variations import _jacobian_check
+
+    surface = occ.disc(1.0, 0.5, order=2, comm=comm)
+    chemistry = Chemistry(surface.mesh, [Species("c", lambda x: 1 + x[0], diffusivity=0.1)])
+    c = chemistry["c"]
+    X = ufl.SpatialCoordinate(surface.mesh)
+    laws = [
+        ViscousSurface(eta=1 + c, eta_b=0.5, eta_c=0.1),
+        ActiveSurface(X[0] ** 2 + X[1] ** 2, zeta=1.0),
+    ]
+    flow = Flow(surface, laws, 0.1, boundary=[SimplySupported(occ.EDGE)], chemistry=chemistry)
+    for _ in range(3):
+        flow.step()
+    assert comm.allreduce(np.abs(c.x.array - 1).max(), op=MPI.MAX) > 0.1
+    assert _jacobian_check(flow.problem) < 1e-6
