@@ -117,46 +117,47 @@ class PointForce:
 
 
 @dataclass
-class NormalFriction:
-    """External normal friction f = -ξ v_n n (benchmarks S2), per unit current area.
-
-    Needs a time-dependent run (`dynamics.Flow`): v = Δx/Δt. Not scaled by the load factor.
-    """
+class _Friction:
+    """An external friction of coefficient ``xi`` ≥ 0 against the surface's velocity
+    v = Δx/Δt: needs a time-dependent run (`dynamics.Flow`); not scaled by the load factor."""
 
     xi: float
     scaled = False
+    what = "friction"
 
     def __post_init__(self):
         if not (np.isfinite(self.xi) and self.xi >= 0):
-            raise ValueError(f"normal friction xi must be finite and >= 0, got {self.xi!r}")
+            raise ValueError(f"{self.what} xi must be finite and >= 0, got {self.xi!r}")
+
+    def _coefficient(self, state):
+        if state.dt is None:
+            raise ValueError(f"{self.what} needs a time step: use dynamics.Flow")
+        return _constant(state.mesh, self.xi)
+
+
+@dataclass
+class NormalFriction(_Friction):
+    """External normal friction f = -ξ v_n n (benchmarks S2), per unit current area."""
+
+    what = "normal friction"
 
     def work(self, state, v, measures):
-        if state.dt is None:
-            raise ValueError("normal friction needs a time step: use dynamics.Flow")
+        xi = self._coefficient(state)
         n = state.cur.n
         vn = ufl.dot(state.u, n) / state.dt
-        xi = _constant(state.mesh, self.xi)
         return -xi * vn * ufl.dot(n, v) * state.cur.area_ratio * measures.dx
 
 
 @dataclass
-class TangentialFriction:
+class TangentialFriction(_Friction):
     """External tangential friction f = -ξ (v - v_n n), per unit current area (a substrate
-    or the surrounding gel: Bois, Jülicher & Grill 2011's γ). Needs a time-dependent run
-    (`dynamics.Flow`): v = Δx/Δt. Not scaled by the load factor."""
+    or the surrounding gel: Bois, Jülicher & Grill 2011's γ)."""
 
-    xi: float
-    scaled = False
-
-    def __post_init__(self):
-        if not (np.isfinite(self.xi) and self.xi >= 0):
-            raise ValueError(f"tangential friction xi must be finite and >= 0, got {self.xi!r}")
+    what = "tangential friction"
 
     def work(self, state, v, measures):
-        if state.dt is None:
-            raise ValueError("tangential friction needs a time step: use dynamics.Flow")
+        xi = self._coefficient(state)
         n = state.cur.n
         velocity = state.u / state.dt
         tangential = velocity - ufl.dot(velocity, n) * n
-        xi = _constant(state.mesh, self.xi)
         return -xi * ufl.dot(tangential, v) * state.cur.area_ratio * measures.dx

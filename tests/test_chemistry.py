@@ -12,6 +12,7 @@ from fenics_active.chemistry import Chemistry, Species
 from fenics_active.dynamics import Flow
 from fenics_active.laws import ActiveSurface, Helfrich, ViscousSurface
 from fenics_active.laws.base import CoefficientError
+from fenics_active.loads import NormalFriction, TangentialFriction
 from geometries import flat, occ
 from geometries.curved import cylinder_sector
 
@@ -68,9 +69,11 @@ def test_turnover_relaxes_at_the_backward_euler_rate(comm):
         (lambda: Species("2c"), "not a Python identifier"),
         (lambda: Species("c", diffusivity=-1.0), "diffusivity = -1.0 < 0"),
         (lambda: Species("c", turnover=float("nan")), "not finite"),
+        (lambda: TangentialFriction(-1.0), "tangential friction xi must be finite and >= 0"),
+        (lambda: NormalFriction(float("inf")), "normal friction xi must be finite and >= 0"),
     ],
 )
-def test_bad_species_are_refused(make, message):
+def test_bad_species_and_frictions_are_refused(make, message):
     with pytest.raises((ValueError, CoefficientError), match=message):
         make()
 
