@@ -1,6 +1,7 @@
-"""The ``fenics-active`` command: ``fenics-active validate [CASE ...] [--json FILE]``, and
+"""The ``fenics-active`` command: ``fenics-active validate [CASE ...] [--json FILE]``,
 ``fenics-active compare A.json B.json ...`` (the same records from runs on different rank
-counts must agree)."""
+counts must agree), and ``fenics-active report A.json ... --out docs/validation.md`` (one
+page with every record and the benchmark charts)."""
 
 from __future__ import annotations
 
@@ -31,7 +32,18 @@ def main(argv=None) -> int:
     )
     cmp.add_argument("files", nargs="+", help="JSON files of `validate --json`")
     cmp.add_argument("--rtol", type=float, default=1e-9)
+    rep = sub.add_parser("report", help="write validation records and charts as one page")
+    rep.add_argument("files", nargs="+", help="JSON files of `validate --json`")
+    rep.add_argument("--out", default="docs/validation.md")
+    rep.add_argument("--charts", default="benchmarks/results", help="folder of PNG charts")
     args, _ = parser.parse_known_args(argv)  # unknown arguments are PETSc options
+    if args.command == "report":
+        from fenics_active.validation import report
+
+        command = " ".join(["fenics-active report", *args.files, "--out", args.out])
+        if MPI.COMM_WORLD.rank == 0:
+            report.write(args.files, args.out, args.charts, command)
+        return 0
     if args.command == "compare":
         from fenics_active.validation import compare
 

@@ -23,3 +23,21 @@ def test_case_at_coarse_level(case):
 def test_unknown_case_is_named():
     with pytest.raises(KeyError, match="no-such-case"):
         validation.run(["no-such-case"])
+
+
+def test_the_report_page_lists_every_record_and_marks_failures(tmp_path):
+    import json
+
+    from fenics_active.validation import report
+
+    base = dict(reference=1.0, tolerance=1e-3, dofs=10, ranks=2, snes_iterations=3, wall_s=0.5)
+    records = [
+        dict(case="a", quantity="x | y", value=1.0, relative_error=0.0, passed=True, **base),
+        dict(case="b", quantity="z", value=2.0, relative_error=1.0, passed=False, **base),
+    ]
+    path = tmp_path / "records.json"
+    path.write_text(json.dumps(records))
+    out = report.write([path], tmp_path / "docs" / "validation.md", charts=tmp_path)
+    text = out.read_text()
+    assert "2 records, 1 failed" in text and "**NO**" in text and "x \\| y" in text
+    assert text.count("\n| `") == 2 and not list(out.parent.glob("*.partial"))
