@@ -23,7 +23,14 @@ from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density, membrane_work_density
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import combine
-from fenics_active.laws.base import as_ufl, membrane_moduli
+from fenics_active.laws.base import (
+    CurvatureStiffening,
+    RateBending,
+    RateTorque,
+    TorqueStiff,
+    as_ufl,
+    membrane_moduli,
+)
 from fenics_active.loads import check as check_load
 from fenics_active.regge import ReggeMembrane
 
@@ -238,7 +245,9 @@ class ShellProblem:
         D = sum(law.bending_scale() for law in self.laws if self._has_rest(law))
         for law in self.laws:
             extra = (
-                law.curvature_stiffness(self.state) if hasattr(law, "curvature_stiffness") else None
+                law.curvature_stiffness(self.state)
+                if isinstance(law, CurvatureStiffening)
+                else None
             )
             if extra is not None:
                 D = D + extra
@@ -248,9 +257,7 @@ class ShellProblem:
         """D of the edge penalty on the kinks' change over a step (None in quasi-static
         problems and without bending viscosities): Σ η_c/dt of the viscous laws."""
         scales = [
-            law.rate_bending_scale(self.state)
-            for law in self.laws
-            if hasattr(law, "rate_bending_scale")
+            law.rate_bending_scale(self.state) for law in self.laws if isinstance(law, RateBending)
         ]
         scales = [s for s in scales if not (isinstance(s, (int, float)) and s == 0)]
         return sum(scales[1:], scales[0]) if scales else None
@@ -267,16 +274,14 @@ class ShellProblem:
         """H of the edge penalty on the in-plane rotation's jump against the rest surface:
         Σ of the laws' normal-torque stiffnesses (``torque_scale()``, H1 of a Hookean shell),
         a Constant, a UFL expression or None."""
-        scales = [law.torque_scale() for law in self.laws if hasattr(law, "torque_scale")]
+        scales = [law.torque_scale() for law in self.laws if isinstance(law, TorqueStiff)]
         return _stiffness(self.mesh, scales)
 
     def rate_torque_scale(self):
         """H of the edge penalty on the jump's change over a step (None in quasi-static
         problems): Σ λ/dt of the viscous laws (``rate_torque_scale(state)``)."""
         scales = [
-            law.rate_torque_scale(self.state)
-            for law in self.laws
-            if hasattr(law, "rate_torque_scale")
+            law.rate_torque_scale(self.state) for law in self.laws if isinstance(law, RateTorque)
         ]
         return _stiffness(self.mesh, scales)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -50,6 +51,47 @@ class ElasticMembrane(Protocol):
     def without_membrane(self): ...
 
 
+class Law(Protocol):
+    """What every law supplies: its stresses at a state (`Stresses`: t̄, m̄, m_n, any of
+    them None) and the bending stiffness of the edge penalty (0 without one)."""
+
+    def stresses(self, state) -> Stresses: ...
+
+    def bending_scale(self): ...
+
+
+# What a law may supply besides (`problem.ShellProblem` asks for each by isinstance):
+
+
+@runtime_checkable
+class CurvatureStiffening(Protocol):
+    """Moments that depend on the curvature inside cells and must stiffen the edge penalty
+    (`laws.ActiveSurface`): their stiffness at ``state``, or None."""
+
+    def curvature_stiffness(self, state): ...
+
+
+@runtime_checkable
+class RateBending(Protocol):
+    """A bending viscosity: the stiffness of the penalty on the kinks' change over a step."""
+
+    def rate_bending_scale(self, state): ...
+
+
+@runtime_checkable
+class TorqueStiff(Protocol):
+    """A normal-torque modulus: the stiffness of the penalty on the in-plane rotation's jump."""
+
+    def torque_scale(self): ...
+
+
+@runtime_checkable
+class RateTorque(Protocol):
+    """A normal-torque viscosity: the stiffness of that penalty on the jump's change."""
+
+    def rate_torque_scale(self, state): ...
+
+
 @runtime_checkable
 class FuelCoupled(Protocol):
     """A reactive law driven by Δμ (`laws.ActiveSurface`): the fuel's reaction rate r and
@@ -71,7 +113,7 @@ def membrane_moduli(law):
     return law.membrane_moduli() if isinstance(law, ElasticMembrane) else None
 
 
-def combine(laws, state) -> Stresses:
+def combine(laws: Iterable[Law], state) -> Stresses:
     """Sum of the stresses of ``laws`` at ``state``."""
     total = Stresses()
     for law in laws:
