@@ -110,6 +110,7 @@ def load_cases() -> dict[str, Callable]:
         elastic,
         mechanochemistry,
         snapthrough,
+        stability,
         torque,
         viscous,
     )

@@ -1,0 +1,247 @@
+"""Linear stability of a computed state (SLEPc): growth rates of a flow, critical parameters
+of an equilibrium.
+
+**Growth rates of a flow** (`growth_rates`). A `dynamics.Flow` solves each backward-Euler
+step R(Δx; xⁿ, Δt) = 0 for the step displacement Δx. About a state x* at rest (R(0; x*) = 0:
+a flat or spherical membrane, any steady shape), the step's Jacobian at Δx = 0 is exactly
+affine in 1/Δt,
+
+    J(Δt) = K + D / Δt,
+
+K the stiffness of the elastic, tension and active terms (they see the position xⁿ + Δx)
+and D the dissipation of the rate terms (viscosities, frictions: Δx/Δt). Two assemblies of
+the flow's own Jacobian form, at Δt and 2Δt, give D = 2Δt (J(Δt) − J(2Δt)) and
+K = 2 J(2Δt) − J(Δt): no new form is compiled. Small perturbations x = x* + φ e^{σt} obey
+D σ φ = −K φ, the generalised eigenproblem
+
+    −K φ = σ D φ,
+
+solved by SLEPc's Krylov–Schur with shift-and-invert about a target σ₀ (the factorisation
+of −K − σ₀ D by MUMPS), which returns the σ nearest σ₀: a target above the largest rate
+finds the modes that go first. Rows of Dirichlet conditions are 1 in K and 0 in D (σ = ∞,
+never near a finite target); so are the rows of unknowns without dissipation (the in-plane
+displacements of an elastic sheet under normal friction: they relax instantly). A fluid
+surface has neutral modes (σ = 0: tangential flows that keep the shape cost dissipation
+and no energy): aim the target away from 0. ``dofs=`` restricts the pencil to a subset of
+the unknowns (`component_dofs`), exact where the state decouples them (the height of a flat
+sheet from its in-plane motion).
+
+**Critical parameters of an equilibrium** (`critical_factors`). For a tangent stiffness
+K(λ) = K₀ + λ K₁ affine in a parameter (a load factor, an activity, a prestrain), the
+critical values where K(λ) turns singular solve K₀ φ = −λ K₁ φ; K₁ is taken from two
+tangents, K₁ = (K(λ₁) − K₀)/λ₁. For the classical linear buckling load (a prebuckling state
+linear in the load, u = λ u₁) K(λ) is the problem's Jacobian at u = λ u₁ and load factor λ:
+its O(λ) part is the geometric stiffness of the prebuckling stress plus the initial-
+displacement stiffness, which changes the load by the relative order of the prebuckling
+strain (stated with each case).
+
+Eigenvalues are returned sorted by distance to the target; `write_modes` writes the
+leading modes (real parts) as displacement fields to XDMF. No eigenvalue needs a new form:
+both analyses assemble the Jacobian the solver already compiled.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import dolfinx
+import dolfinx.fem.petsc
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from fenics_active import compat
+from fenics_active.laws import combine
+
+
+def _slepc():
+    try:
+        from slepc4py import SLEPc
+    except ImportError as err:  # pragma: no cover - the set-up installs it
+        raise ImportError(
+            "fenics_active.stability needs slepc4py (Debian: python3-slepc4py and "
+            "libslepc-real-dev; scripts/setup.sh installs both)"
+        ) from err
+    return SLEPc
+
+
+@dataclasses.dataclass
+class Spectrum:
+    """Eigenvalues (complex, nearest the target first), their eigenvectors (PETSc vectors
+    on the pencil's unknowns) and the cost of the solve."""
+
+    values: np.ndarray
+    vectors: list
+    dofs: int
+    ranks: int
+    wall_s: float
+    iterations: int
+    residuals: np.ndarray  # |A φ − λ B φ| / |λ| relative errors SLEPc reports
+
+    def line(self) -> str:
+        lead = ", ".join(f"{v.real:.6g}{v.imag:+.2g}j" for v in self.values[:4])
+        return (
+            f"{len(self.values)} eigenvalues (leading {lead}), {self.iterations} Krylov–Schur "
+            f"restarts, {self.dofs} dofs on {self.ranks} rank(s), {self.wall_s:.2f} s"
+        )
+
+
+def tangent(solver) -> PETSc.Mat:
+    """The solver's Jacobian at its current unknowns, as a new assembled matrix (Dirichlet
+    rows and columns identity, every operator added)."""
+    A = compat.create_matrix(solver.J)
+    solver._jacobian(None, None, A, A)
+    return A
+
+
+def _without_rows(A: PETSc.Mat, keep: PETSc.IS | None) -> PETSc.Mat:
+    return A if keep is None else A.createSubMatrix(keep, keep)
+
+
+def component_dofs(V, components) -> PETSc.IS:
+    """The owned unknowns of the listed vector components of V, as a PETSc index set in
+    the global numbering of the solver's vectors (for ``dofs=``)."""
+    bs = V.dofmap.index_map_bs
+    n_owned = V.dofmap.index_map.size_local
+    start = V.dofmap.index_map.local_range[0] * bs
+    local = np.arange(n_owned, dtype=np.int32)
+    rows = np.concatenate([start + local * bs + c for c in components]).astype(PETSc.IntType)
+    return PETSc.IS().createGeneral(np.sort(rows), comm=V.mesh.comm)
+
+
+def flow_pencil(flow, dofs=None):
+    """(K, D) of a `dynamics.Flow` at its present state (see the module docstring); the
+    step displacement is set to zero and restored."""
+    problem = flow.problem
+    saved, dt = problem.u.x.array.copy(), float(flow.dt.value)
+    problem.u.x.array[:] = 0.0
+    try:
+        J1 = tangent(problem.solver)
+        flow.dt.value = 2 * dt
+        J2 = tangent(problem.solver)
+    finally:
+        flow.dt.value = dt
+        problem.u.x.array[:] = saved
+    D = J1.copy()
+    D.axpy(-1.0, J2)
+    D.scale(2 * dt)
+    K = J2.copy()
+    K.scale(2.0)
+    K.axpy(-1.0, J1)
+    return _without_rows(K, dofs), _without_rows(D, dofs)
+
+
+def growth_rates(flow, n=10, target=0.0, dofs=None, tol=1e-12) -> Spectrum:
+    """The ``n`` growth rates σ of small perturbations of the flow's present state nearest
+    ``target`` (−K φ = σ D φ), with their modes."""
+    K, D = flow_pencil(flow, dofs)
+    K.scale(-1.0)
+    return solve_pencil(K, D, n, target, tol)
+
+
+def geometric_stiffness(problem, laws=None) -> PETSc.Mat:
+    """K_σ[w, v] = ∫ t̄^{ab} ∂_a w · ∂_b v dS: the second variation of the membrane work
+    ∫ t̄^{ab} δg_ab/2 dS at fixed t̄ (δ²g_ab = 2 ∂_a w · ∂_b v), the geometric stiffness of the
+    present state's tension (the t̄ of ``laws``, default the problem's, in the mesh's cell
+    coordinates), zero on Dirichlet rows. Classical linear buckling: K₀ φ = −λ K_σ φ with
+    K_σ per unit load. With ``membrane="regge"`` the problem's own laws have handed their
+    membrane moduli to `regge.ReggeMembrane`: pass the laws as given to the problem."""
+    import ufl
+
+    V, state = problem.V, problem.state
+    w, v = ufl.TrialFunction(V), ufl.TestFunction(V)
+    E = ufl.Jacobian(problem.mesh)  # ∂_a = grad(·) E_a
+    stresses = problem.stresses if laws is None else combine(list(laws), state)
+    if stresses.tension is None:
+        raise ValueError("geometric_stiffness: the laws supply no tension t̄")
+    sigma = E * stresses.tension * E.T
+    integrand = ufl.inner(ufl.grad(w) * sigma, ufl.grad(v)) * state.cur.area_ratio
+    form = integrand * problem.measures.dx
+    A = dolfinx.fem.petsc.assemble_matrix(compat.form(form), bcs=problem.bcs, diagonal=0.0)
+    A.assemble()
+    return A
+
+
+def critical_factors(K0, K1, n=6, target=0.0, tol=1e-12) -> Spectrum:
+    """The ``n`` parameters λ nearest ``target`` at which K₀ + λ K₁ is singular
+    (K₀ φ = −λ K₁ φ)."""
+    B = K1.copy()
+    B.scale(-1.0)
+    return solve_pencil(K0, B, n, target, tol)
+
+
+def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
+    """A φ = λ B φ for the ``n`` eigenvalues nearest ``target`` (shift-and-invert, MUMPS)."""
+    SLEPc = _slepc()
+    t0 = MPI.Wtime()
+    eps = SLEPc.EPS().create(A.getComm())
+    eps.setOperators(A, B)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GNHEP)
+    eps.setDimensions(nev=n)
+    eps.setTolerances(tol, 500)
+    eps.setTarget(target)
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    st = eps.getST()
+    st.setType(SLEPc.ST.Type.SINVERT)
+    st.setShift(target)
+    ksp = st.getKSP()
+    ksp.setType("preonly")
+    pc = ksp.getPC()
+    pc.setType("lu")
+    pc.setFactorSolverType("mumps")
+    eps.setFromOptions()
+    eps.solve()
+    found = eps.getConverged()
+    if found < n:
+        raise RuntimeError(
+            f"SLEPc converged {found} of the {n} eigenvalues asked for near {target} "
+            f"(reason {eps.getConvergedReason()}): ask for fewer or move the target"
+        )
+    values, vectors, residuals = [], [], []
+    for i in range(found):
+        vr, vi = A.createVecs()
+        values.append(eps.getEigenpair(i, vr, vi))
+        vectors.append(vr)
+        residuals.append(eps.computeError(i))
+    order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
+    return Spectrum(
+        values=np.array(values)[order],
+        vectors=[vectors[i] for i in order],
+        dofs=A.getSize()[0],
+        ranks=A.getComm().size,
+        wall_s=MPI.Wtime() - t0,
+        iterations=eps.getIterationNumber(),
+        residuals=np.array(residuals)[order],
+    )
+
+
+def as_function(vector, V, dofs=None, name="mode") -> dolfinx.fem.Function:
+    """An eigenvector as a displacement Function of V (zero off ``dofs``), scaled to a
+    largest component of 1."""
+    f = dolfinx.fem.Function(V, name=name)
+    full = compat.petsc_vec(f)
+    if dofs is None:
+        vector.copy(full)
+    else:
+        scatter = PETSc.Scatter().create(vector, None, full, dofs)
+        scatter.scatter(vector, full, addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        scatter.destroy()
+    f.x.scatter_forward()
+    peak = V.mesh.comm.allreduce(float(np.abs(f.x.array).max(initial=0.0)), op=MPI.MAX)
+    if peak > 0:
+        f.x.array[:] /= peak
+    return f
+
+
+def write_modes(path, spectrum, V, count=4, dofs=None) -> None:
+    """The first ``count`` modes as the time steps 0, 1, … of one XDMF displacement field,
+    interpolated into the mesh's geometric degree (ParaView: step through time, warp by
+    vector)."""
+    from fenics_active import fields
+    from fenics_active.io import XDMFSeries
+
+    out = dolfinx.fem.Function(fields.output_space(V.mesh, (3,)), name="mode")
+    series = XDMFSeries(V.mesh, path)
+    for i, vec in enumerate(spectrum.vectors[:count]):
+        out.interpolate(as_function(vec, V, dofs))
+        series.write([out], float(i))

@@ -1,0 +1,361 @@
+"""Validation of `fenics_active.stability`: the S1 and S2 dispersion relations from spectra,
+the critical activity of a flat active sheet, and the classical buckling load of an axially
+compressed cylinder.
+
+The flat strips are those of `validation.viscous` with the mode family built in: a strip
+[0, L] × [0, W] whose edge conditions make every height mode of one family an exact
+eigenmode, so that one spectrum holds the whole dispersion relation.
+
+- Elastic (S2): symmetry planes on all four edges; the modes are cos(mπx/L), m = 1, 2, …
+  (m = 0, the free vertical translation, has σ = 0 under the normal friction).
+- Fluid (S1): the same planes and u_z pinned at one node at x = L/2: the vertical
+  translation is neutral in K and D alike (a singular pencil), and the pin removes it where
+  every odd mode cos(mπx/L), m = 1, 3, 5, …, vanishes; those stay exact (the even ones are
+  perturbed by the pin and not compared). An antisymmetry plane at x = L instead (u_z = 0,
+  u_x free) leaves the tension unbalanced there: the flat strip is then not at rest.
+
+A mode is identified by its height profile: the share of the nodal u_z in one cosine of
+the family (≥ 0.999) and the share of u_z in the whole eigenvector (≥ 1e-3: the fluid's
+neutral in-plane modes carry none; its height modes in the bending-unstable regime carry
+large in-plane flows, down to 1 % of the norm in u_z). A fluid surface has a cluster of neutral
+modes at σ = 0 and a band of in-plane modes; each height mode is looked for with the
+shift at its formula value (spectrum slicing: the target steers the solver, the mode shape
+decides the wavenumber, the eigenvalue is the computed one). Errors are relative to the
+sum of the magnitudes of the formula's two terms (the q² and the q⁴ term), the honest scale
+of a rate that crosses zero between them.
+"""
+
+from __future__ import annotations
+
+import dolfinx
+import numpy as np
+from mpi4py import MPI
+
+from fenics_active import solvers, stability
+from fenics_active.boundary import Pinned, Symmetry
+from fenics_active.dynamics import Flow
+from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
+from fenics_active.loads import NormalFriction
+from fenics_active.validation import RunStats, record, register
+from fenics_active.validation.viscous import ACTIVE, ELASTIC, FLUID, elastic_rate, fluid_rate
+from geometries import flat
+
+SHARE, HEIGHT = 0.999, 1e-3  # identification thresholds (module docstring)
+NEAREST = 24  # eigenvalues computed about each shift of the fluid
+
+
+class AcrossHeld:
+    """u_y = 0 at every node: the strip's motion stays in the x–z plane. The exact modes
+    have no u_y, and a strip two cells wide otherwise carries a band of under-resolved
+    across-width modes (σ ≈ −0.7 for S1 at any nx: u_y-dominated) in which the fluid's
+    height modes near that band hide."""
+
+    tag = None
+    prescribes_rotation = False
+
+    def dirichlet(self, V, surface):
+        Vy, _ = V.sub(1).collapse()
+        everywhere = lambda x: np.full(x.shape[1], True)  # noqa: E731
+        dofs = dolfinx.fem.locate_dofs_geometrical((V.sub(1), Vy), everywhere)
+        return [dolfinx.fem.dirichletbc(dolfinx.default_scalar_type(0.0), dofs[0], V.sub(1))]
+
+
+class Strip:
+    """A flat strip of nx × 2 cells whose height modes of one family are exact (module
+    docstring); ``kind`` "fluid" (S1 laws) or "elastic" (S2 laws)."""
+
+    def __init__(self, kind, length, nx, dmu=0.0, comm=None, pinned=None):
+        comm = comm or MPI.COMM_WORLD
+        self.kind, self.L = kind, length
+        W = 2 * length / nx
+        pinned = kind == "fluid" if pinned is None else pinned
+        self.active = ActiveSurface(float(dmu), **{k: _params(kind)[k] for k in ACTIVE})
+        ends = [Symmetry(flat.LEFT, 0), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
+        if kind == "fluid":
+            p = FLUID
+            surface = flat.rectangle(length, W, nx, 2, order=2, comm=comm)
+            laws = [
+                ViscousSurface(eta=p["eta"], eta_c=p["eta_c"], eta_bar=p["eta_bar"]),
+                Helfrich(gamma=p["gamma"], kappa=p["kappa"]),
+                self.active,
+            ]
+            boundary = [*ends, Symmetry(flat.RIGHT, 0), AcrossHeld()]
+            self.flow = Flow(surface, laws, 0.01, boundary=boundary + self._pin(pinned))
+        else:
+            p = ELASTIC
+            surface = flat.rectangle(length, W, nx, 2, order=1, comm=comm, diagonals="left")
+            moduli = {k: p[k] for k in ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2")}
+            self.flow = Flow(
+                surface,
+                [HookeanShell(**moduli), self.active],
+                1e-3,
+                boundary=[*ends, Symmetry(flat.RIGHT, 0), *self._pin(pinned)],
+                loads=[NormalFriction(p["xi"])],
+            )
+        step = 2 if pinned else 1
+        self.modes = lambda count: step * np.arange(count) + 1
+        V = self.flow.problem.V
+        self._x = V.tabulate_dof_coordinates()[: V.dofmap.index_map.size_local, 0]
+        self.comm = comm
+
+    def rates(self, modes, count=None) -> dict:
+        """{m: σ} of the first ``modes`` modes among the ``count`` (default modes + 6) rates
+        nearest σ = 0 (elastic strips: no neutral cluster)."""
+        wanted, found = self.modes(modes), {}
+        spectrum = stability.growth_rates(self.flow, n=count or modes + 6, target=0.0)
+        for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
+            m = self.identify(vector, int(wanted[-1]) + 10)
+            if m in wanted and m not in found:
+                found[m] = value.real
+        return found
+
+    def _pin(self, pinned):
+        """u_z held at one node at x = L/2, where every odd mode vanishes: the free vertical
+        translation is removed and the odd modes stay exact."""
+        return [Pinned((self.L / 2, 0.0, 0.0), (2,))] if pinned else []
+
+    def wavenumber(self, m) -> float:
+        return m * np.pi / self.L
+
+    def identify(self, vector, modes) -> int | None:
+        """The mode number of the family whose cosine holds the eigenvector's height, or
+        None (thresholds `SHARE`, `HEIGHT`)."""
+        a = vector.array.reshape(-1, 3)
+        w, comm = a[:, 2], self.comm
+        basis = np.cos(np.outer(np.arange(modes), np.pi * self._x / self.L))
+        # without the vertical translation (σ = 0 under friction): a mode at its threshold
+        # is degenerate with it, and the eigenvector any mixture of the two
+        count = comm.allreduce(w.size, op=MPI.SUM)
+        w = w - comm.allreduce(float(w.sum()), op=MPI.SUM) / count
+        basis = basis - comm.allreduce(basis.sum(axis=1), op=MPI.SUM)[:, None] / count
+        c = comm.allreduce(basis @ w, op=MPI.SUM)
+        n = comm.allreduce(np.einsum("ij,ij->i", basis, basis), op=MPI.SUM)
+        ww = comm.allreduce(float(w @ w), op=MPI.SUM)
+        total = comm.allreduce(float(np.sum(a * a)), op=MPI.SUM)
+        share = c**2 / (n * ww)
+        share[0] = 0.0  # the translation itself
+        m = int(np.argmax(share))
+        return m if share[m] >= SHARE and ww >= HEIGHT * total else None
+
+
+def _params(kind):
+    return FLUID if kind == "fluid" else ELASTIC
+
+
+def _terms(kind, q, dmu):
+    """The magnitudes of the q² and q⁴ terms of the formula's numerator, over its
+    denominator: the scale of a rate's error."""
+    if kind == "fluid":
+        p = FLUID
+        eff = p["eta_c"] - p["eta_bar"] ** 2 / p["eta"]
+        q2 = abs(p["gamma"] + p["zeta"] * dmu) * q**2
+        q4 = abs(fluid_rate(q, dmu) * eff * q**4 + (p["gamma"] + p["zeta"] * dmu) * q**2)
+        return (q2 + q4) / (eff * q**4)
+    p = ELASTIC
+    q2 = abs(p["zeta"] * dmu) * q**2
+    q4 = abs(-elastic_rate(q, dmu) * p["xi"] - p["zeta"] * dmu * q**2)
+    return (q2 + q4) / p["xi"]
+
+
+def dispersion(kind, dmu, modes, nx, length, log=None):
+    """[(q, computed σ, formula σ, scale)] for the first ``modes`` height modes of the
+    strip at activity ``dmu``, and the RunStats."""
+    exact = fluid_rate if kind == "fluid" else elastic_rate
+    stats = RunStats()
+    strip = Strip(kind, length, nx, dmu)
+    stats.dofs = strip.flow.problem.solver.dofs
+    found, wanted = {}, strip.modes(modes)
+    top = int(wanted[-1]) + 10  # the cosines an eigenvector is compared with
+    if kind == "elastic":  # no neutral cluster: one spectrum about 0 holds every mode
+        found = strip.rates(modes)
+    else:  # one shift per mode, at its formula value (module docstring)
+        K, D = stability.flow_pencil(strip.flow)
+        K.scale(-1.0)
+        for m in wanted:
+            target = exact(strip.wavenumber(m), dmu)
+            try:
+                spectrum = stability.solve_pencil(K, D, NEAREST, target)
+            except RuntimeError as err:  # not converged: the mode counts as not found
+                log and log(f"  q = {strip.wavenumber(m):.3g}: {err}")
+                continue
+            for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
+                if strip.identify(vector, top) == m:
+                    found[m] = value.real
+                    break
+    stats.stop()
+    rows = []
+    for m in wanted:
+        q = strip.wavenumber(m)
+        rows.append((q, found.get(m, np.nan), exact(q, dmu), _terms(kind, q, dmu)))
+    if log:
+        count = f"{len(found)} of {len(rows)}"
+        log(f"  {kind} Δμ = {dmu}: {count} modes identified, {stats.wall_s:.2f} s")
+    return rows, stats
+
+
+REGIMES = {
+    "fluid": [("stable", 0.0), ("tension-unstable", -2.0), ("bending-unstable", 1.5)],
+    "elastic": [("stable", 0.1), ("tension-unstable", -0.5), ("bending-unstable", 3.0)],
+}
+
+
+@register("stability-dispersion")
+def stability_dispersion(level: str):
+    """S1 and S2 from spectra: 24 wavenumbers in each of three regimes (stable, tension-
+    and bending-unstable: the regimes of flat-*-dispersion), q = 0.1 … 4.7 (fluid, odd
+    modes on L = 10π) and 0.2 … 4.8 (elastic, L = 5π), 32 cells per π; ≤ 2 % of the
+    formula's scale (coarse: 20 wavenumbers, the fluid on 16 cells per π, 3 %)."""
+    modes, tol = (24, 0.02) if level == "full" else (20, 0.03)
+    log = solvers.root_print(MPI.COMM_WORLD)
+    records = []
+    for kind, length, cells in (("fluid", 10 * np.pi, 32), ("elastic", 5 * np.pi, 32)):
+        if level == "coarse" and kind == "fluid":
+            cells = 16
+        for name, dmu in REGIMES[kind]:
+            nx = round(cells * length / np.pi)
+            rows, stats = dispersion(kind, dmu, modes, nx, length, log)
+            for q, value, exact, scale in rows:
+                quantity = f"{kind} sigma {name} q={q:.3g}"
+                records.append(
+                    record("stability-dispersion", quantity, value, exact, tol, stats, scale)
+                )
+    return records
+
+
+def activity_thresholds(modes, nx, length, log=None, sweeps=5, rtol=1e-9):
+    """[(q, computed Δμ*, formula Δμ*)] of the S2 strip and the last secant correction
+    (relative). Every mode's σ(Δμ) is nearly affine (the active terms are linear in Δμ;
+    the in-plane relaxation makes the discrete σ depart by 3e-3 over Δμ ∈ [−1, 1]): from the
+    spectra at Δμ = 0 and 1 each mode's σ = 0 is found by secant steps on its own eigenvalue.
+    (The direct pencil K₀ φ = −Δμ K₁ φ has no friction in it: the free vertical translation
+    makes it singular, and pinning one node puts a family of perturbed modes among the
+    thresholds.)"""
+    stats = RunStats()
+    strip = Strip("elastic", length, nx)
+    stats.dofs = strip.flow.problem.solver.dofs
+    wanted = [int(m) for m in strip.modes(modes)]
+    history = {m: [] for m in wanted}  # (Δμ, σ) per mode
+    for dmu in (0.0, 1.0):
+        strip.active.set(dmu)
+        for m, sigma in strip.rates(modes).items():
+            history[m].append((dmu, sigma))
+    correction = np.inf
+    for _ in range(sweeps):
+        if correction < rtol:
+            break
+        correction = 0.0
+        for m in wanted:
+            (d0, s0), (d1, s1) = history[m][-2:]
+            if s1 == s0 or (len(history[m]) > 2 and abs(d1 - d0) < rtol * abs(d1)):
+                continue  # converged
+            d2 = d1 - s1 * (d1 - d0) / (s1 - s0)
+            strip.active.set(d2)
+            sigma = strip.rates(modes, count=6).get(m, np.nan)  # σ ≈ 0: among the nearest
+            history[m].append((d2, sigma))
+            correction = max(correction, abs(d2 - d1) / abs(d2))
+    stats.stop()
+    if log:
+        change = f"last secant correction {correction:.1e}"
+        log(f"  {len(wanted)} thresholds, {change}, {stats.wall_s:.1f} s")
+    rows = []
+    for m in wanted:
+        q = strip.wavenumber(m)
+        rows.append((q, history[m][-1][0], _threshold(q)))
+    return rows, correction, stats
+
+
+def _threshold(q):
+    """Δμ with σ(q, Δμ) = 0 in S2: σ is affine in Δμ at fixed q."""
+    a, b = elastic_rate(q, 0.0), elastic_rate(q, 1.0)
+    return -a / (b - a)
+
+
+@register("stability-active-sheet")
+def stability_active_sheet(level: str):
+    """The critical activity of the flat active elastic sheet (S2) at 20 wavenumbers
+    q = 0.2 … 4, every mode's σ = 0 from its own eigenvalue (`activity_thresholds`):
+    tension-driven (Δμ* < 0, q < 0.95) and bending-driven (Δμ* > 0) thresholds against the
+    roots of the formula, ≤ 1 % (coarse 2 %), the secant converged to 1e-6. (Near
+    q_c = 0.95, where ζ + (ζ'_c + ζ̃_c − (K/E)(ζ' + ζ̃ − ζ_c)) q² = 0, Δμ* diverges and its
+    error is the error of that bracket times |Δμ*| / 0.3: the largest, at q = 1.) The
+    bisections of flat-elastic-dispersion find two thresholds with 60 time steps each."""
+    modes = 20
+    nx, tol = (160, 0.01) if level == "full" else (80, 0.02)
+    log = solvers.root_print(MPI.COMM_WORLD)
+    rows, correction, stats = activity_thresholds(modes, nx, 5 * np.pi, log)
+    case = "stability-active-sheet"
+    records = [record(case, f"threshold q={q:.3g}", v, ref, tol, stats) for q, v, ref in rows]
+    records.append(record(case, "last secant correction", correction, 0.0, 1e-6, stats, 1.0))
+    return records
+
+
+# stability-buckling: the classical load of an axially compressed cylinder, Koiter shell
+# with ν = 0 (then the membrane prebuckling state u = −ε y e_y is exact: no Poisson bulge
+# against the held ends), N_cr = E t² / (R √3): the critical strain ε_cr = t / (R √3).
+BUCKLING = dict(R=1.0, R_over_t=300.0, half_waves=4)
+
+
+def cylinder_buckling(n_angle, n_length, degree=3):
+    """(classical ε_cr from K₀ φ = −ε K_σ φ, ε_cr of the nonlinear tangent's derivative,
+    RunStats): a quarter of a cylinder (symmetry planes x = 0 and z = 0) of length
+    ``half_waves`` axisymmetric half-waves λ = π/k, k⁴ = 12/(R t)², its ends held
+    (u = 0: w = 0 and M = 0 for the modes sin(k y)); cells near square (C0-IP's penalty is
+    scaled by the cell diameter: on cells of aspect 2.7 the unloaded P3 stiffness had a
+    negative-energy mode and the spectrum spurious factors ~1e-5)."""
+    from fenics_active.boundary import SimplySupported
+    from fenics_active.problem import ShellProblem
+    from geometries.curved import cylinder_sector
+
+    c = BUCKLING
+    R, t = c["R"], c["R"] / c["R_over_t"]
+    k = 12**0.25 / np.sqrt(R * t)
+    length = c["half_waves"] * np.pi / k
+    stats = RunStats()
+    surface = cylinder_sector(R, length, (0.0, np.pi / 2), n_angle, n_length, order=2)
+    boundary = [
+        Symmetry(flat.LEFT, 0),
+        Symmetry(flat.RIGHT, 2),
+        SimplySupported(flat.BOTTOM),
+        SimplySupported(flat.TOP),
+    ]
+    law = HookeanShell.koiter(1.0, 0.0, t)
+    problem = ShellProblem(
+        surface, [law], boundary, degree=degree, quadrature_degree=2 * degree, prefix="buckling_"
+    )
+    stats.dofs = problem.solver.dofs
+
+    def compressed(eps):
+        problem.u.interpolate(lambda x: np.stack([0 * x[0], -eps * x[1], 0 * x[0]]))
+
+    K0 = stability.tangent(problem.solver)
+    eps = 1e-6
+    compressed(eps)
+    Ks = stability.geometric_stiffness(problem, [law])
+    Ks.scale(1 / eps)
+    compressed(2 * eps)
+    Kt = stability.tangent(problem.solver)
+    compressed(-2 * eps)
+    Kt.axpy(-1.0, stability.tangent(problem.solver))
+    Kt.scale(1 / (4 * eps))
+    problem.u.x.array[:] = 0.0
+    classical = stability.critical_factors(K0, Ks, n=4, target=0.0)
+    tangent = stability.critical_factors(K0, Kt, n=4, target=0.0)
+    stats.stop()
+    return min(classical.values.real), min(tangent.values.real), stats
+
+
+@register("stability-buckling")
+def stability_buckling(level: str):
+    """The classical buckling strain of an axially compressed cylinder (R/t = 300, ν = 0),
+    t/(R√3), from the geometric stiffness of the prebuckling tension (≤ 1 %), and from the
+    derivative of the nonlinear tangent (its initial-displacement part moves the load by the
+    order of ε_cr = 0.2 %, ≤ 1 %): full 40 × 10 P3 cells, coarse 32 × 8 (2 %)."""
+    cells, tol = ((40, 10), 0.01) if level == "full" else ((32, 8), 0.02)
+    classical, tangent, stats = cylinder_buckling(*cells)
+    c = BUCKLING
+    exact = 1 / (c["R_over_t"] * np.sqrt(3))
+    case = "stability-buckling"
+    return [
+        record(case, "critical strain (geometric stiffness)", classical, exact, tol, stats),
+        record(case, "critical strain (tangent derivative)", tangent, exact, tol, stats),
+    ]
