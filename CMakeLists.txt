@@ -53,6 +53,7 @@ add_test(NAME validate
                  flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
                  thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
                  mechanochemical-flat normal-torque
+                 stability-dispersion stability-active-sheet stability-buckling
                  --json ${CMAKE_BINARY_DIR}/validation.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

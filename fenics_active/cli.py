@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import pathlib
 import sys
 
 from mpi4py import MPI
@@ -32,6 +33,14 @@ def main(argv=None) -> int:
     )
     cmp.add_argument("files", nargs="+", help="JSON files of `validate --json`")
     cmp.add_argument("--rtol", type=float, default=1e-9)
+    stab = sub.add_parser(
+        "stability", help="eigenvalues and leading modes of a stability problem (SLEPc)"
+    )
+    stab.add_argument("scene", help="fluid-strip, elastic-strip or cylinder")
+    stab.add_argument("--modes", type=int, default=6, help="how many eigenvalues")
+    stab.add_argument("--target", type=float, default=None, help="shift (default: the scene's)")
+    stab.add_argument("--dmu", type=float, default=None, help="activity of the strips")
+    stab.add_argument("--out", default="output/stability", help="folder for modes.xdmf, CSV")
     rep = sub.add_parser("report", help="write validation records and charts as one page")
     rep.add_argument("files", nargs="+", help="JSON files of `validate --json`")
     rep.add_argument("--out", default="docs/validation.md")
@@ -44,6 +53,8 @@ def main(argv=None) -> int:
         if MPI.COMM_WORLD.rank == 0:
             report.write(args.files, args.out, args.charts, command)
         return 0
+    if args.command == "stability":
+        return _stability(args)
     if args.command == "compare":
         from fenics_active.validation import compare
 
@@ -68,6 +79,33 @@ def main(argv=None) -> int:
     failed = [r for r in records if not r.passed]
     say(f"{len(records) - len(failed)} passed, {len(failed)} failed")
     return 1 if failed else 0
+
+
+def _stability(args) -> int:
+    """`fenics-active stability SCENE`: the eigenvalues (table and CSV) and the leading
+    modes (XDMF, one time step per mode) of `validation.stability.scene_spectrum`."""
+    from fenics_active import io, stability
+    from fenics_active.solvers import root_print
+    from fenics_active.validation.stability import SCENES, scene_spectrum
+
+    say = root_print(MPI.COMM_WORLD)
+    if args.scene not in SCENES or args.modes < 1:
+        say(f"fenics-active stability: scene one of {', '.join(SCENES)}, --modes >= 1")
+        return 2
+    out = pathlib.Path(args.out)
+    io.prepare_folder(out / "modes.xdmf", MPI.COMM_WORLD)
+    V, spectrum, what = scene_spectrum(args.scene, args.modes, args.target, args.dmu)
+    rows = [
+        {"mode": i, "real": v.real, "imag": v.imag, "relative_residual": r}
+        for i, (v, r) in enumerate(zip(spectrum.values, spectrum.residuals, strict=True))
+    ]
+    stability.write_modes(out / "modes.xdmf", spectrum, V, count=len(rows))
+    io.write_csv(out / "eigenvalues.csv", rows)
+    say(f"{args.scene}: {what}; {spectrum.line()}")
+    for row in rows:
+        say(f"  mode {row['mode']}: {row['real']:.8g} {row['imag']:+.2g}i")
+    say(f"modes written to {out / 'modes.xdmf'} (one time step per mode), eigenvalues to CSV")
+    return 0
 
 
 if __name__ == "__main__":

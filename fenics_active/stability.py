@@ -76,7 +76,7 @@ class Spectrum:
     ranks: int
     wall_s: float
     iterations: int
-    residuals: np.ndarray  # |A φ − λ B φ| / |λ| relative errors SLEPc reports
+    residuals: np.ndarray  # backward errors |Aφ − λBφ| / ((|A| + |λ||B|) |φ|)
 
     def line(self) -> str:
         lead = ", ".join(f"{v.real:.6g}{v.imag:+.2g}j" for v in self.values[:4])
@@ -177,7 +177,7 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
     eps = SLEPc.EPS().create(A.getComm())
     eps.setOperators(A, B)
     eps.setProblemType(SLEPc.EPS.ProblemType.GNHEP)
-    eps.setDimensions(nev=n)
+    eps.setDimensions(nev=n, ncv=max(2 * n + 16, 32))  # a wider basis: fewer restarts
     eps.setTolerances(tol, 500)
     eps.setTarget(target)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
@@ -202,7 +202,7 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
         vr, vi = A.createVecs()
         values.append(eps.getEigenpair(i, vr, vi))
         vectors.append(vr)
-        residuals.append(eps.computeError(i))
+        residuals.append(eps.computeError(i, SLEPc.EPS.ErrorType.BACKWARD))
     order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
     return Spectrum(
         values=np.array(values)[order],

@@ -63,8 +63,12 @@ if [ "${ID:-}" != debian ] || { [ "$DEBIAN" != 12 ] && [ "$DEBIAN" != 13 ]; }; t
 fi
 echo "  Debian $DEBIAN ($(cat /etc/debian_version)), $(nproc) cores"
 
+# SLEPc (fenics_active.stability) and scipy (fenics_active.inference) come from Debian:
+# slepc4py is built against Debian's PETSc, and libslepc-real-dev provides the /usr/lib/slepc
+# link through which python3-slepc4py finds its module
 COMMON=(make cmake git gcc g++ python3-dev python3-venv python3-pip python3-numpy python3-mpi4py
-        python3-petsc4py python3-gmsh openmpi-bin libosmesa6 libgl1 libxrender1 ca-certificates)
+        python3-petsc4py python3-slepc4py libslepc-real-dev python3-scipy python3-gmsh
+        openmpi-bin libosmesa6 libgl1 libxrender1 ca-certificates)
 if [ "$DEBIAN" = 13 ]; then
     step "Debian packages (python3-dolfinx $DOLFINX_VERSION)"
     apt_install "${COMMON[@]}" python3-dolfinx python3-h5py
@@ -112,7 +116,8 @@ import basix, dolfinx, ffcx, ufl
 want = sys.argv[1]
 print(f"  dolfinx {dolfinx.__version__}, basix {basix.__version__}, ffcx {ffcx.__version__}, "
       f"ufl {ufl.__version__}, petsc4py {__import__('petsc4py').__version__}, "
-      f"mpi4py {__import__('mpi4py').__version__}, gmsh {__import__('gmsh').__version__}")
+      f"mpi4py {__import__('mpi4py').__version__}, gmsh {__import__('gmsh').__version__}, "
+      f"slepc4py {__import__('slepc4py').__version__}, scipy {__import__('scipy').__version__}")
 if dolfinx.__version__ != want:
     sys.exit(f"setup: dolfinx {dolfinx.__version__} found, {want} needed")
 PY

@@ -1,0 +1,121 @@
+"""Linear stability (fenics_active.stability): the pencil of a flow, eigenvalues against
+formulas and exact pencils, the geometric stiffness, mode output and the CLI's refusals."""
+
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from fenics_active import stability
+from fenics_active.validation.stability import Strip, _threshold
+from fenics_active.validation.viscous import elastic_rate
+
+L = 5 * np.pi
+
+
+@pytest.fixture(scope="module")
+def strip():
+    """The S2 strip of stability-elastic (forms shared with flat-elastic-dispersion)."""
+    return Strip("elastic", L, 80, 0.1)
+
+
+def test_step_jacobian_is_affine_in_one_over_dt(strip):
+    """J(Δt) = K + D/Δt exactly at Δx = 0: a third step size is predicted to round-off."""
+    flow, dt = strip.flow, float(strip.flow.dt.value)
+    K, D = stability.flow_pencil(flow)
+    flow.dt.value = 4 * dt
+    try:
+        J = stability.tangent(flow.problem.solver)
+    finally:
+        flow.dt.value = dt
+    predicted = K.copy()
+    predicted.axpy(1 / (4 * dt), D)
+    predicted.axpy(-1.0, J)
+    assert predicted.norm() <= 1e-10 * J.norm()
+    assert D.norm() / (4 * dt) > 1e-3 * J.norm()  # the check sees the friction
+
+
+def test_growth_rates_follow_s2(strip):
+    """The slowest modes of the strip against the formula, nearest the target first."""
+    rates = strip.rates(6)
+    assert sorted(rates) == [1, 2, 3, 4, 5, 6]
+    for m, sigma in rates.items():
+        q = strip.wavenumber(m)
+        assert sigma == pytest.approx(elastic_rate(q, 0.1), rel=2e-2)
+    spectrum = stability.growth_rates(strip.flow, n=5, target=-0.01)
+    distance = np.abs(spectrum.values - (-0.01))
+    assert np.all(np.diff(distance) >= 0)
+    assert np.all(spectrum.residuals < 1e-8)
+    assert "eigenvalues" in spectrum.line()
+
+
+def test_threshold_formula_is_a_root():
+    for q in (0.3, 2.0):
+        assert abs(elastic_rate(q, _threshold(q))) < 1e-12 * abs(elastic_rate(q, 0.0))
+
+
+def _diagonal(values):
+    n = len(values)
+    A = PETSc.Mat().createAIJ([n, n], nnz=1, comm=MPI.COMM_SELF)
+    for i, v in enumerate(values):
+        A.setValue(i, i, v)
+    A.assemble()
+    return A
+
+
+def test_critical_factors_of_a_diagonal_pencil():
+    """K₀ + λ K₁ singular at λ = −k₀/k₁: the nearest to the target come first."""
+    K0, K1 = _diagonal([1.0, 2.0, 3.0, 4.0, 5.0]), _diagonal([-1.0, -1.0, -1.0, -1.0, -1.0])
+    spectrum = stability.critical_factors(K0, K1, n=3, target=2.2)
+    assert np.allclose(spectrum.values.real, [2.0, 3.0, 1.0])
+    with pytest.raises(RuntimeError, match="converged"):
+        stability.solve_pencil(_diagonal([1.0, 2.0]), _diagonal([1.0, 1.0]), 3, 0.0)
+
+
+def test_geometric_stiffness_of_a_uniform_tension(strip):
+    """K_σ[w, w] = ζΔμ ∫ |∇w|² dS on the flat S2 strip at rest, whose only tension is the
+    uniform active ζΔμ; a law without tension is refused."""
+    import dolfinx
+
+    from fenics_active.laws import HookeanShell
+    from fenics_active.validation.viscous import ELASTIC
+
+    problem = strip.flow.problem
+    K = stability.geometric_stiffness(problem)
+    w = dolfinx.fem.Function(problem.V)
+    w.interpolate(lambda x: np.stack([0 * x[0], np.cos(x[0]), np.sin(2 * x[0]) * x[1]]))
+    for bc in problem.bcs:  # K_σ has zero Dirichlet rows and columns
+        bc.set(w.x.array, alpha=0.0)
+    w.x.scatter_forward()
+    y = w.x.petsc_vec.duplicate()
+    K.mult(w.x.petsc_vec, y)
+    tension = ELASTIC["zeta"] * 0.1
+    form = dolfinx.fem.form(tension * ufl.inner(ufl.grad(w), ufl.grad(w)) * ufl.dx)
+    exact = MPI.COMM_WORLD.allreduce(dolfinx.fem.assemble_scalar(form), op=MPI.SUM)
+    assert exact > 0
+    assert w.x.petsc_vec.dot(y) == pytest.approx(exact, rel=1e-10)
+    with pytest.raises(ValueError, match="no tension"):
+        stability.geometric_stiffness(problem, [HookeanShell(F1=0.05)])
+
+
+def test_modes_are_written_scaled(strip, tmp_path):
+    spectrum = stability.growth_rates(strip.flow, n=2, target=0.0)
+    V = strip.flow.problem.V
+    f = stability.as_function(spectrum.vectors[1], V)
+    assert V.mesh.comm.allreduce(np.abs(f.x.array).max(), op=MPI.MAX) == pytest.approx(1.0)
+    path = MPI.COMM_WORLD.bcast(str(tmp_path / "modes.xdmf"))
+    stability.write_modes(path, spectrum, V, count=2)
+    if MPI.COMM_WORLD.rank == 0:
+        import h5py
+
+        with h5py.File(path.replace(".xdmf", ".h5")) as h5:
+            assert sorted(h5["Function/mode"].keys()) == ["0", "1"]
+
+
+def test_cli_refuses_an_unknown_scene(capsys):
+    from fenics_active.cli import main
+
+    assert main(["stability", "no-such-scene"]) == 2
+    if MPI.COMM_WORLD.rank == 0:  # the CLI prints on rank 0
+        assert "scene one of" in capsys.readouterr().out
