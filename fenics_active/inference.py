@@ -305,6 +305,17 @@ def folding_sheet(nx: int = 20, comm=MPI.COMM_WORLD, degree: int = 2, prefix="in
     return ShellProblem(surface, laws, boundary=boundary, prefix=prefix), delta_mu
 
 
+def transfer(u, V) -> dolfinx.fem.Function:
+    """The Function ``u`` (of another mesh of the same surface) interpolated into V."""
+    mesh = V.mesh
+    cells = np.arange(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+    data = dolfinx.fem.create_interpolation_data(V, u.function_space, cells, padding=1e-8)
+    out = dolfinx.fem.Function(V, name=u.name)
+    out.interpolate_nonmatching(u, cells, data)
+    out.x.scatter_forward()
+    return out
+
+
 def residual(problem) -> np.ndarray:
     """The assembled residual at the present u (owned entries; Dirichlet rows as Newton's)."""
     solver = problem.solver
@@ -335,16 +346,33 @@ def _transpose_solver(problem):
     return ksp
 
 
-def minimise(inversion, p0, bounds, options=None):
-    """L-BFGS-B (scipy) on M(p) with the adjoint gradient; returns scipy's result."""
+def minimise(inversion, p0, bounds, log=(), options=None, callback=None):
+    """L-BFGS-B (scipy) on M(p) with the adjoint gradient; returns scipy's result (its ``x``
+    in p). The parameters indexed by ``log`` (positive ones) are optimised as ln p: a band's
+    fold angle fixes amplitude × width well and their ratio poorly, a curved valley in p
+    that is straight in (ln amplitude, ln width) (measured: 34 iterations in p, see README)."""
     from scipy.optimize import minimize
 
+    log = np.zeros(len(p0), dtype=bool) if not len(log) else np.isin(np.arange(len(p0)), log)
+
+    def to_p(q):
+        return np.where(log, np.exp(q), q)
+
+    def fun(q):
+        value, gradient = inversion.value_and_gradient(to_p(q))
+        return value, gradient * np.where(log, to_p(q), 1.0)
+
+    q0 = np.where(log, np.log(np.where(log, p0, 1.0)), p0)
+    qb = [tuple(np.log(b) if k else b for b in pair) for k, pair in zip(log, bounds, strict=True)]
     opts = {"maxiter": 60, "ftol": 1e-12, "gtol": 1e-8, **(options or {})}
-    return minimize(
-        inversion.value_and_gradient,
-        np.asarray(p0, dtype=float),
+    result = minimize(
+        fun,
+        q0,
         jac=True,
         method="L-BFGS-B",
-        bounds=bounds,
+        bounds=qb,
         options=opts,
+        callback=None if callback is None else lambda q: callback(to_p(q)),
     )
+    result.x = to_p(result.x)
+    return result

@@ -107,16 +107,18 @@ class ShellOutput:
 
 
 def write_csv(filename, rows: list[dict], comm: MPI.Comm = MPI.COMM_WORLD) -> None:
-    """Rows of numbers to CSV, written by rank 0."""
+    """Rows of numbers to CSV, written by rank 0 (to a ``.part`` file, then renamed)."""
     if comm.rank != 0 or not rows:
         return
     path = pathlib.Path(filename)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as f:
+    part = path.with_name(path.name + ".part")
+    with part.open("w", newline="") as f:
         names = list(dict.fromkeys(k for row in rows for k in row))
         w = csv.DictWriter(f, fieldnames=names, restval="")
         w.writeheader()
         w.writerows(rows)
+    os.replace(part, path)  # never a half-written file under the final name
 
 
 def read_csv(filename, comm: MPI.Comm = MPI.COMM_WORLD) -> list[dict]:
@@ -139,7 +141,9 @@ def write_json(filename, data, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
         return
     path = pathlib.Path(filename)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=1, default=lambda o: np.asarray(o).tolist()) + "\n")
+    part = path.with_name(path.name + ".part")
+    part.write_text(json.dumps(data, indent=1, default=lambda o: np.asarray(o).tolist()) + "\n")
+    os.replace(part, path)
 
 
 class FlowOutput:

@@ -137,3 +137,14 @@ def test_band_jacobian_matches_differences():
 def test_refusals(sheet):
     with pytest.raises(ValueError, match="edge"):
         inference.BandProfile(edge=0.0)
+
+
+def test_lbfgsb_recovers_the_band_without_noise(sheet, comm):
+    """The observed shape made by the same model (no noise): L-BFGS-B with the adjoint
+    gradient, amplitude and width as logarithms, finds the parameters that made it."""
+    sheet.costs = inference.Costs()
+    bounds = [(0.05, 2.0), (0.3, 3.0), (1.5, 8.5)]
+    result = inference.minimise(sheet, P_TEST, bounds, log=(0, 1), options={"maxiter": 40})
+    _same_on_every_rank(comm, result.x)
+    assert np.allclose(result.x, P_TRUE, rtol=1e-4), result
+    assert sheet.costs.adjoint == len(sheet.costs.evaluations) == result.nfev
