@@ -83,9 +83,10 @@ inversion = inference.Inversion(problem, delta_mu, band, misfit)
 t0 = time.perf_counter()
 inversion.solve_state(p_true)
 one_forward_s = time.perf_counter() - t0
+one_forward_iterations = inversion.costs.newton_iterations
 misfit.observed = true_positions
 say(
-    f"one forward solve: {inversion.costs.newton_iterations} Newton iterations, "
+    f"one forward solve: {one_forward_iterations} Newton iterations, "
     f"{one_forward_s:.2f} s; the same band on the coarse mesh is "
     f"{np.sqrt(2 * misfit.value()):.2e} (RMS) from the fine mesh's shape"
 )
@@ -97,6 +98,10 @@ noise_levels = (0.0, 0.03, 0.1) if args.quick else (0.0, 0.01, 0.03, 0.1, 0.3)
 # 1.5 times as wide, shifted by 1), inside bounds that keep the band on the sheet. The
 # amplitude and the width are optimised as logarithms: the fold angle 2wΔμ₀ fixes their
 # product well and their ratio poorly, a curved valley that is straight in logarithms.
+# Beside each recovered parameter the table gives the error the noise alone implies (one
+# standard deviation, linearised: σ√diag((SᵀS)⁻¹) with S = du/dp), and the cost: forward
+# and adjoint solves, Newton iterations, and their wall time in units of one forward solve
+# (the first guess is far, but each state solve starts from the last one).
 
 # %%
 p0 = np.array([0.25, 1.5, 4.0])
@@ -110,17 +115,20 @@ for k, sigma in enumerate(noise_levels):
     result = inference.minimise(inversion, p0, bounds, log=(0, 1))
     inversion.value(result.x)
     error = np.abs(result.x / p_true - 1)
+    spread = inversion.standard_errors(result.x, sigma) / p_true  # relative, one s.d.
     rows.append(
         {
             "noise_sigma": sigma,
             **{f"{n}_true": v for n, v in zip(band.names, p_true, strict=True)},
             **dict(zip(band.names, result.x, strict=True)),
             **{f"{n}_rel_error": e for n, e in zip(band.names, error, strict=True)},
+            **{f"{n}_rel_std": e for n, e in zip(band.names, spread, strict=True)},
             "rms_fit": float(np.sqrt(2 * result.fun)),
             "optimiser_iterations": result.nit,
             "evaluations": result.nfev,
             "forward_solves": inversion.costs.forward,
             "adjoint_solves": inversion.costs.adjoint,
+            "newton_iterations": inversion.costs.newton_iterations,
             "forward_equivalents": inversion.costs.equivalents(one_forward_s),
             "wall_s": time.perf_counter() - t0,
             "dofs": problem.solver.dofs,
@@ -130,7 +138,8 @@ for k, sigma in enumerate(noise_levels):
     fits[sigma] = (misfit.observed.copy(), inference.owned_positions(problem), result.x)
     say(
         f"σ = {sigma:g}: Δμ₀ {result.x[0]:.4f}, w {result.x[1]:.4f}, c {result.x[2]:.4f} "
-        f"(errors {', '.join(f'{e:.1e}' for e in error)}), {result.nit} iterations, "
+        f"(errors {', '.join(f'{e:.1e}' for e in error)}; expected from the noise "
+        f"{', '.join(f'{e:.1e}' for e in spread)}), {result.nit} iterations, "
         f"{rows[-1]['forward_equivalents']:.1f} forward-solve equivalents"
     )
 io.write_csv(out / "recovery.csv", rows, comm)

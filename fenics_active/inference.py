@@ -29,6 +29,12 @@ with λᵀ ∂R/∂Δμ_j assembled as one vector on the space of Δμ from the 
 ``ufl.derivative(R(u; λ), delta_mu, TestFunction(Q))`` (R with its test function replaced
 by λ: the only new form; the residual and Jacobian are the problem's own).
 
+Uncertainty. `Inversion.standard_errors` gives the linearised standard deviations
+σ √diag((SᵀS)⁻¹) of p fitted to positions with Gaussian noise σ, from the forward
+sensitivities S = du/dp: J S = −∂R/∂Δμ ∂Δμ/∂p, where ∂R/∂Δμ q = R(u; Δμ + q) − R(u; Δμ)
+exactly because R is linear in Δμ (active stresses ∝ Δμ, no curvature-dependent active
+moments): two residual assemblies and one solve with J per parameter, no further form.
+
 Where this departs from the textbook adjoint (e.g. Gunzburger 2003, ch. 2):
 
 - discretise-then-optimise: the gradient is exact for the discrete problem, Δμ being the
@@ -275,6 +281,33 @@ class Inversion:
         dmu_dp = self.pattern.jacobian(self.X[: self.n_owned], np.asarray(p, dtype=float))
         local = -(dmu_dp.T @ self.sensitivity())
         return self.problem.mesh.comm.allreduce(local, op=MPI.SUM)
+
+    def sensitivities(self, p) -> np.ndarray:
+        """S = du/dp at the owned dofs (n × len(p)): J S = −∂R/∂Δμ ∂Δμ/∂p, with ∂R/∂Δμ q
+        = R(u; Δμ + q) − R(u; Δμ) exactly (R is linear in Δμ for the active laws here: no
+        new form), one solve with the factored J per parameter."""
+        self.value(p)
+        _assemble_jacobian(self.problem)
+        self.ksp.setOperators(self.problem.solver.A)
+        dmu_dp = self.pattern.jacobian(self.X, np.asarray(p, dtype=float))
+        base, d0 = residual(self.problem), self.delta_mu.x.array.copy()
+        columns = []
+        for q in dmu_dp.T:
+            self.delta_mu.x.array[:] = d0 + q
+            self.rhs.array[:] = base - residual(self.problem)
+            du = self.rhs.duplicate()
+            self.ksp.solve(self.rhs, du)
+            columns.append(du.array_r.copy())
+        self.delta_mu.x.array[:] = d0
+        return np.stack(columns, axis=1)
+
+    def standard_errors(self, p, sigma: float) -> np.ndarray:
+        """The linearised standard deviations of p fitted to positions with independent
+        Gaussian noise σ per coordinate: σ √diag((SᵀS)⁻¹), S = `sensitivities` (the
+        discretisation's own error is not in it)."""
+        S = self.sensitivities(p)
+        StS = self.problem.mesh.comm.allreduce(S.T @ S, op=MPI.SUM)
+        return sigma * np.sqrt(np.diag(np.linalg.inv(StS)))
 
     def value_and_gradient(self, p):
         """(M, dM/dp), for ``scipy.optimize.minimize(..., jac=True)``; every call recorded."""

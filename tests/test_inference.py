@@ -148,3 +148,18 @@ def test_lbfgsb_recovers_the_band_without_noise(sheet, comm):
     _same_on_every_rank(comm, result.x)
     assert np.allclose(result.x, P_TRUE, rtol=1e-4), result
     assert sheet.costs.adjoint == len(sheet.costs.evaluations) == result.nfev
+
+
+def test_sensitivities_match_differences_of_the_state(sheet, comm):
+    """du/dp (for the standard errors) against central differences of the state."""
+    S = sheet.sensitivities(P_TEST)
+    n = S.shape[0]
+
+    def state(p):
+        sheet.solve_state(p)
+        return sheet.problem.u.x.array[:n].copy()
+
+    fd = np.stack([_central(state, P_TEST, k, 1e-5) for k in range(3)], 1)
+    sheet.solve_state(P_TEST)
+    error = comm.allreduce(float(np.sum((fd - S) ** 2))) / comm.allreduce(float(np.sum(S**2)))
+    assert np.sqrt(error) <= 1e-6
