@@ -62,6 +62,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import compat, solvers
+from fenics_active.laws.base import CurvatureStiffening
 
 
 @dataclass
@@ -286,6 +287,8 @@ class Inversion:
         """S = du/dp at the owned dofs (n × len(p)): J S = −∂R/∂Δμ ∂Δμ/∂p, with ∂R/∂Δμ q
         = R(u; Δμ + q) − R(u; Δμ) exactly (R is linear in Δμ for the active laws here: no
         new form), one solve with the factored J per parameter."""
+        if any(_nonlinear_in_activity(law, self.problem.state) for law in self.problem.laws):
+            raise ValueError("sensitivities need R linear in Δμ: no ζ'_c, ζ̃_c active moments")
         self.value(p)
         _assemble_jacobian(self.problem)
         self.ksp.setOperators(self.problem.solver.A)
@@ -361,6 +364,11 @@ def sensitivity_form(problem, delta_mu, adjoint):
     function replaced by the adjoint λ, differentiated with respect to Δμ."""
     R = ufl.replace(problem.residual, {problem.v: adjoint})
     return ufl.derivative(R, delta_mu, ufl.TestFunction(delta_mu.function_space))
+
+
+def _nonlinear_in_activity(law, state) -> bool:
+    """Does the law add a Δμ-dependent edge stiffness (|ζ'_c| + |ζ̃_c|) |Δμ|?"""
+    return isinstance(law, CurvatureStiffening) and law.curvature_stiffness(state) is not None
 
 
 def _assemble_jacobian(problem) -> None:
