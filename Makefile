@@ -8,13 +8,21 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export OMPI_MCA_rmaps_base_oversubscribe := true
 
-.PHONY: setup demo test lint clean
+.PHONY: setup demo pictures test lint clean
 
 setup:
 	@bash scripts/setup.sh
 
 demo: setup
 	mpirun -n $(NP) $(PYTHON) demos/ventral_furrow.py
+
+# the README gallery: three demos in full, their composite pictures copied into docs/
+pictures: setup
+	mpirun -n $(NP) $(PYTHON) demos/ventral_furrow.py
+	mpirun -n $(NP) $(PYTHON) demos/cortex_cytokinesis.py
+	mpirun -n $(NP) $(PYTHON) demos/self_organised_constriction.py
+	cp output/ventral_furrow/ventral_furrow.png output/cortex_cytokinesis/cortex_cytokinesis.png \
+	   output/self_organised_constriction/self_organised_constriction.png docs/
 
 # the whole CTest matrix: pytest in serial and on 2 ranks, every demo in quick mode, ruff
 test: setup

@@ -27,7 +27,9 @@
 #
 # Run: `mpirun -n 2 python demos/cortex_cytokinesis.py [--quick] [--lagrangian]`.
 # Output in `output/cortex_cytokinesis/`: XDMF (displacement, velocity, mean curvature,
-# entropy production, Δμ), CSV (furrow radius against time), PNG.
+# entropy production), CSV (furrow radius against time), `cortex_cytokinesis.png` (side views
+# at a few times above the furrow radius against time) and `cortex_cytokinesis_final.png`
+# (the last shape alone).
 
 # %%
 import argparse
@@ -54,16 +56,39 @@ t_start = time.perf_counter()
 # ## Run, writing every step
 # `viscous.cortex_ring` builds the sphere (second-order triangles of size h), the laws, the
 # pins that remove rigid motions and the volume constraint, then steps until the furrow
-# radius is 0.3 R0. Each step's fields go to the XDMF file and the CSV.
+# radius is 0.3 R0 (`--quick`: h = 0.3 and only to t = 1; otherwise h = 0.15). Each step's
+# fields go to the XDMF file and the CSV. Frames (side views, coloured by the mean
+# curvature on one scale): the start, the furrow at 0.9 R0 (approaching the symmetric stall)
+# and at 0.5 R0, and the end.
 
 # %%
-rows, state = [], {}
+rows, state, frames = [], {}, []
+thresholds = [0.9, 0.5]
+side = [(0.0, -6.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
+CURVATURE = (-3.0, 3.0)  # R0⁻¹: the sphere is at 1; the neck's saddle goes negative
+
+
+def frame(flow, label):
+    """A side view of the surface now, coloured by its mean curvature (rank 0 writes it)."""
+    name = out / f"frame_{len(frames)}.png"
+    plotting.snapshot(
+        flow.x,
+        name,
+        scalar=flow.problem.state.ref.mean_curvature,
+        name="mean curvature",
+        camera=side,
+        clim=CURVATURE,
+        cmap="coolwarm",
+        scalar_bar=False,
+    )
+    frames.append((name, label, flow.time))
 
 
 def on_step(flow, entry):
     t, radius, dv = entry
     if "output" not in state:
         state["output"] = io.FlowOutput(flow, out / "cortex_cytokinesis.xdmf")
+        frame(flow, "t = 0: the sphere")
     state["output"].write(t)
     state["flow"] = flow
     last = flow.history[-1] if flow.history else None
@@ -79,6 +104,9 @@ def on_step(flow, entry):
         }
     )
     io.write_csv(out / "cortex_cytokinesis.csv", rows, comm)
+    if thresholds and radius < thresholds[0]:
+        frame(flow, f"t = {t:.2f}: furrow {radius:.2f} R0")
+        thresholds.pop(0)
 
 
 try:
@@ -93,13 +121,38 @@ except (MeshQualityError, TimeStepError) as error:
     say(f"stopped: {error}")
     flow = state["flow"]
 
+# %% [markdown]
+# ## The pictures
+# The last frame, and the frames side by side above the furrow radius against time, with
+# the axisymmetric stall (0.851 R0) for reference.
+
 # %%
+last = rows[-1]
+if frames[-1][2] < last["time"]:
+    frame(flow, f"t = {last['time']:.2f}: furrow {last['furrow_radius']:.2f} R0")
 plotting.snapshot(
     flow.x,
-    out / "cortex_cytokinesis.png",
+    out / "cortex_cytokinesis_final.png",
     scalar=flow.problem.state.ref.mean_curvature,
     name="mean curvature",
-    title=f"t = {rows[-1]['time']:.2f}, furrow radius {rows[-1]['furrow_radius']:.3f} R0",
+    title=f"t = {last['time']:.2f}, furrow radius {last['furrow_radius']:.3f} R0",
     camera=[(4.0, -4.0, 1.5), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
+    clim=CURVATURE,
+    cmap="coolwarm",
 )
+if comm.rank == 0:
+    t = [r["time"] for r in rows]
+    plotting.film(
+        [(name, label) for name, label, _ in frames],
+        [
+            (t, [r["furrow_radius"] for r in rows], "furrow radius (min distance from the axis)"),
+            ([t[0], t[-1]], [0.851] * 2, "axisymmetric stall, 0.851 R0", {"ls": "--", "c": "k"}),
+        ],
+        out / "cortex_cytokinesis.png",
+        title="cytokinesis of a viscous active cortex: an equatorial ring of 5× tension",
+        xlabel="time (viscous units η/ζΔμ)",
+        ylabel="furrow radius / R0",
+        colorbar=("mean curvature × R0", CURVATURE, "coolwarm"),
+        markers=[t_frame for _, _, t_frame in frames],
+    )
 say(f"done in {time.perf_counter() - t_start:.1f} s: {out}")

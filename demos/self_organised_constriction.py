@@ -135,6 +135,7 @@ def record(entry=None):
 
 # %%
 frames = []
+REGULATOR = (0.5, 3.0)  # c / c0, one scale for every frame
 
 
 def frame(label, centre):
@@ -142,9 +143,9 @@ def frame(label, centre):
     name = out / f"frame_{len(frames)}.png"
     camera = [tuple(centre + np.array([6.0, 0.0, 0.0])), tuple(centre), (0.0, 0.0, 1.0)]
     plotting.snapshot(
-        flow.x, name, scalar=c, name="regulator / c0", title=label, camera=camera, clim=(0.5, 3.0)
+        flow.x, name, scalar=c, name="regulator", camera=camera, clim=REGULATOR, scalar_bar=False
     )
-    frames.append((name, label))
+    frames.append((name, label, flow.time))
 
 
 triggers = [
@@ -173,34 +174,31 @@ try:
             frame(f"t = {flow.time:.2f}: {triggers.pop(0)[0]}", centre)
 except (MeshQualityError, TimeStepError) as error:
     say(f"stopped: {error}")
-frame(f"t = {flow.time:.2f}: ring {rows[-1]['ring_radius']:.2f} R", centre)
+if not frames or frames[-1][2] < flow.time:  # the end, unless a frame is of it already
+    frame(f"t = {flow.time:.2f}: ring {rows[-1]['ring_radius']:.2f} R", centre)
 
 # %% [markdown]
 # ## The picture
-# Side views coloured by the regulator, and the ring's radius and height against time.
+# The frames side by side (`plotting.film`), coloured by the regulator on one scale, above
+# the ring's radius and height against time and, on the right axis, the regulator's maximum;
+# dashed lines mark the frames' times.
 
 # %%
 if comm.rank == 0:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.image as mpimg
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(4 * len(frames), 7.5))
-    for k, (name, label) in enumerate(frames):
-        ax = fig.add_subplot(2, len(frames), k + 1)
-        ax.imshow(mpimg.imread(name)[60:700, 200:1000])
-        ax.set_title(label)
-        ax.axis("off")
-    ax = fig.add_subplot(2, 1, 2)
     t = [r["time"] for r in rows]
-    ax.plot(t, [r["ring_radius"] for r in rows], label="ring radius / R")
-    ax.plot(t, [r["ring_height"] for r in rows], label="ring height above the centre / R")
-    ax.plot(t, [r["regulator_max"] / 10 for r in rows], ":", label="max regulator / 10 c0")
-    ax.set_xlabel("time (viscous units)")
-    ax.legend()
-    fig.suptitle(f"regulator-driven constriction (seed: {args.seed})")
-    fig.tight_layout()
-    fig.savefig(out / "self_organised_constriction.png", dpi=80)
+    plotting.film(
+        [(name, label) for name, label, _ in frames],
+        [
+            (t, [r["ring_radius"] for r in rows], "ring radius / R"),
+            (t, [r["ring_height"] for r in rows], "ring height above the centre / R"),
+        ],
+        out / "self_organised_constriction.png",
+        title=f"a contractile ring that makes itself (seed: {args.seed}), side views",
+        xlabel="time (viscous units)",
+        ylabel="ring radius, height / R",
+        colorbar=("regulator c / c0", REGULATOR, "viridis"),
+        markers=[t_frame for _, _, t_frame in frames],
+        right=[(t, [r["regulator_max"] for r in rows], "max regulator / c0")],
+        right_label="max regulator / c0",
+    )
 say(f"done in {time.perf_counter() - t_start:.1f} s: {out}")

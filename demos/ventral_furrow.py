@@ -23,9 +23,11 @@
 # Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp).
 # Output in `output/ventral_furrow/`: `ventral_furrow.xdmf` (displacement, mean curvature,
 # t̄, m̄ and Δμ per step, for ParaView: *Warp By Vector* with the displacement),
-# `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png`. The
-# state is checkpointed at every target; `--restart` continues a killed run from there, on
-# any number of ranks.
+# `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png` (the
+# embryo in 3D, the mid-length cross-section before and after, the depth against activity)
+# and `ventral_furrow_3d.png` (the 3D view alone). The state is checkpointed at every
+# target; `--restart` continues a killed run from there, on any number of ranks (a finished
+# run only redraws its pictures).
 
 # %%
 import argparse
@@ -146,16 +148,102 @@ continuation = problem.continuation(
 continuation.run(targets, on_target=on_target, restart=args.restart)
 
 # %% [markdown]
-# ## The final shape
-# The surface coloured by Δμ, seen from below and the side (pyvista, off-screen).
+# ## The pictures
+# The whole surface is gathered on rank 0 once (`plotting.surface_grid`), with Δμ and its
+# displacement from the reference ellipsoid. It is coloured by the inward displacement (the
+# displacement along the inward normal of the reference ellipsoid: red sinks, blue bulges),
+# so the furrow shows as the sunken ventral stripe. `ventral_furrow.png` has four panels:
+#
+# - (a) the ventral side seen from below (alone, with its colour bar, in
+#   `ventral_furrow_3d.png`) and (b) the half x > 0 seen from the cut at mid-length, where
+#   the furrow dents the cut edge;
+# - (c) the cross-section at mid-length (the plane x = 0, perpendicular to the long axis),
+#   before (grey) and after (red), the constricting band (Δμ above half its peak) thick;
+# - (d) the depth of the ventral midline against activity, from the CSV.
 
 # %%
-plotting.snapshot(
-    problem.position(),
-    out / "ventral_furrow.png",
-    scalar=activity(problem.state),
-    name="Δμ",
-    title=f"ventral furrow, depth {rows[-1]['depth_um']:.1f} µm",
-    camera=[(-3.0 * A, -0.9 * A, -0.5 * A), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
+grid = plotting.surface_grid(
+    problem.position(), activity(problem.state), name="Δμ", reference=problem.state.X
 )
+if comm.rank == 0:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    import matplotlib.pyplot as plt
+
+    disp = grid.point_data["displacement"]
+    X = grid.points - disp  # the reference ellipsoid, and its inward normal there
+    inward = -X / np.array([A, B, B]) ** 2
+    inward /= np.linalg.norm(inward, axis=1)[:, None]
+    grid.point_data["inward displacement (µm)"] = np.sum(disp * inward, axis=1)
+    depth, final_mu = rows[-1]["depth_um"], rows[-1]["activity"]
+    shade = dict(name="inward displacement (µm)", clim=(-depth, depth), cmap="coolwarm")
+    below = [(-0.6 * A, -1.2 * A, -2.6 * A), (0.0, 0.0, 0.0), (0.0, -2.6, 1.2)]  # x across
+    plotting.render(
+        grid,
+        out / "ventral_furrow_3d.png",
+        title=f"ventral furrow at Δμ = {final_mu:.3g}: depth {depth:.1f} µm",
+        camera=below,
+        **shade,
+    )
+    # for the composite: the same view and the posterior half cut away at x = 0
+    plotting.render(grid, out / "view_below.png", camera=below, scalar_bar=False, **shade)
+    half = plotting.flat_surface(grid).clip(normal=(-1, 0, 0))  # keeps x > 0
+    cut_view = [(-2.0 * A, -1.0 * A, -1.1 * A), (0.5 * A, 0.0, -0.2 * B), (0.0, 0.0, 1.0)]
+    plotting.render(half, out / "view_cut.png", camera=cut_view, scalar_bar=False, **shade)
+
+    fig = plt.figure(figsize=(13, 10))
+    panels = fig.add_gridspec(2, 3, height_ratios=[1, 1], width_ratios=[1, 1, 0.04])
+    for k, (view, label) in enumerate(
+        [
+            ("view_below.png", "(a) the ventral side, seen from below"),
+            ("view_cut.png", "(b) cut open at mid-length: the furrow in the cut face"),
+        ]
+    ):
+        ax = fig.add_subplot(panels[0, k])
+        image = mpimg.imread(out / view)
+        ax.imshow(image[plotting.crop_box([image])])
+        ax.set_title(label, fontsize=11)
+        ax.axis("off")
+    colours = matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(-depth, depth), "coolwarm")
+    fig.colorbar(colours, cax=fig.add_subplot(panels[0, 2]), label=shade["name"])
+
+    ax = fig.add_subplot(panels[1, 0])
+    before = grid.copy()
+    before.points = X
+    segments, _ = plotting.section(before)
+    plotting.plot_section(ax, segments, color="0.6", linewidth=2, label="before (Δμ = 0)")
+    segments, dmu = plotting.section(grid, name="Δμ")
+    plotting.plot_section(ax, segments, color="tab:red", linewidth=2, label="after")
+    band = dmu > 0.5 * dmu.max()
+    plotting.plot_section(
+        ax, segments[band], color="tab:red", linewidth=6, label="constricting band"
+    )
+    ax.annotate(
+        "",
+        xy=(0.0, -B + depth),
+        xytext=(0.0, -B),
+        arrowprops=dict(arrowstyle="<->", color="k", shrinkA=0, shrinkB=0),
+    )
+    ax.text(4.0, -B + depth / 2, f"depth {depth:.1f} µm", va="center", fontsize=9)
+    ax.set_xlabel("y (µm)")
+    ax.set_ylabel("z (µm), ventral side down")
+    ax.set_title("(c) cross-section at mid-length (x = 0)")
+    ax.legend(loc="center", fontsize=9)
+    ax.grid(alpha=0.3)
+
+    ax = fig.add_subplot(panels[1, 1:])
+    ax.plot([0.0] + [r["activity"] for r in rows], [0.0] + [r["depth_um"] for r in rows], "o-")
+    ax.set_xlabel("activity Δμ (ramp amplitude)")
+    ax.set_ylabel("furrow depth (µm)")
+    ax.set_title("(d) depth of the ventral midline against activity")
+    ax.grid(alpha=0.3)
+    fig.suptitle(
+        f"ventral furrow: apical constriction of a band (ellipsoid {2 * A:.0f} × {2 * B:.0f} µm,"
+        f" h = {h:g} µm)"
+    )
+    fig.tight_layout()
+    fig.savefig(out / "ventral_furrow.png", dpi=90)
+    plt.close(fig)
 say(f"done in {time.perf_counter() - t_start:.1f} s: {out}")
