@@ -58,12 +58,12 @@ t_start = time.perf_counter()
 # pins that remove rigid motions and the volume constraint, then steps until the furrow
 # radius is 0.3 R0 (`--quick`: h = 0.3 and only to t = 1; otherwise h = 0.15). Each step's
 # fields go to the XDMF file and the CSV. Frames (side views, coloured by the mean
-# curvature on one scale): the start, the furrow at 0.9 R0 (approaching the symmetric stall)
-# and at 0.5 R0, and the end.
+# curvature on one scale): the start, the furrow at 0.87 R0 (on the symmetric stall; the
+# `--quick` run stops before it) and at 0.5 R0, and the end.
 
 # %%
 rows, state, frames = [], {}, []
-thresholds = [0.9, 0.5]
+thresholds = [0.87, 0.5]
 side = [(0.0, -6.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)]
 CURVATURE = (-3.0, 3.0)  # R0⁻¹: the sphere is at 1; the neck's saddle goes negative
 

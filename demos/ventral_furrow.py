@@ -226,7 +226,7 @@ if comm.rank == 0:
         xytext=(0.0, -B),
         arrowprops=dict(arrowstyle="<->", color="k", shrinkA=0, shrinkB=0),
     )
-    ax.text(4.0, -B + depth / 2, f"depth {depth:.1f} µm", va="center", fontsize=9)
+    ax.text(0.0, -B + depth + 4.0, f"depth {depth:.1f} µm", ha="center", fontsize=9)
     ax.set_xlabel("y (µm)")
     ax.set_ylabel("z (µm), ventral side down")
     ax.set_title("(c) cross-section at mid-length (x = 0)")

@@ -20,6 +20,7 @@ import numpy as np
 from fenics_active import compat
 
 os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
+AMBIENT = 0.3  # light in the shadows, so that colours stay readable on the far side
 
 
 def _local_grid(position, scalar, reference=None):
@@ -110,12 +111,13 @@ def render(
             scalars=name,
             cmap=cmap,
             smooth_shading=True,
+            ambient=AMBIENT,
             scalar_bar_args={"title": name},
             show_scalar_bar=scalar_bar,
             clim=clim,
         )
     else:
-        plotter.add_mesh(grid, color="lightsteelblue", smooth_shading=True)
+        plotter.add_mesh(grid, color="lightsteelblue", smooth_shading=True, ambient=AMBIENT)
     if title:
         plotter.add_text(title, font_size=12)
     if camera:
