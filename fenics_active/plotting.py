@@ -258,7 +258,16 @@ def film(
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    ax.legend(*handles, fontsize=9)
+    if right:  # below the plot: on it, the second axis would draw over the legend
+        twin.legend(
+            *handles,
+            fontsize=9,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncols=len(handles[0]),
+        )
+    else:
+        ax.legend(*handles, fontsize=9)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
