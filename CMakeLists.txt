@@ -73,8 +73,15 @@ add_test(NAME validate-plain
 # series, which differs by 2e-9 on 3 ranks); logs and JSON in build/ranks/
 set(FA ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active)
 set(RANKS_DIR ${CMAKE_BINARY_DIR}/ranks)
+set(SPECTRA stability-dispersion stability-active-sheet)
 add_test(NAME validate-ranks
-         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# eigenvalues of the flat strips: small rates of a stiff pencil (the in-plane membrane is in
+# K) agree across rank counts to 2.5e-8 of their scale (round-off of 1e-11 in σ), and the
+# secant thresholds built on them to 4e-6; measured, so compared at 1e-5
+add_test(NAME validate-ranks-spectra
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-5 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})

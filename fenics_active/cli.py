@@ -21,6 +21,7 @@ def main(argv=None) -> int:
     val.add_argument("--json", help="write the records to this JSON file")
     val.add_argument("--level", default="full", choices=("full", "coarse"))
     val.add_argument("--list", action="store_true", help="list the cases and stop")
+    val.add_argument("--skip", nargs="+", default=(), metavar="CASE", help="cases left out")
     val.add_argument(
         "--membrane",
         default=None,
@@ -69,7 +70,12 @@ def main(argv=None) -> int:
         say("\n".join(sorted(validation.load_cases())))
         return 0
     try:
-        records = validation.run(args.cases, args.level, log=say, membrane=args.membrane)
+        names = args.cases or sorted(validation.load_cases())
+        unknown = [n for n in args.skip if n not in validation.load_cases()]
+        if unknown:
+            raise KeyError(f"--skip: unknown case(s) {unknown}")
+        names = [n for n in names if n not in args.skip]
+        records = validation.run(names, args.level, log=say, membrane=args.membrane)
     except (KeyError, ValueError) as e:
         say(f"fenics-active validate: {e}")
         return 2

@@ -43,6 +43,7 @@ both analyses assemble the Jacobian the solver already compiled.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import dolfinx
 import dolfinx.fem.petsc
@@ -52,6 +53,8 @@ from petsc4py import PETSc
 
 from fenics_active import compat
 from fenics_active.laws import combine
+
+_SOLVES = itertools.count()
 
 
 def _slepc():
@@ -189,8 +192,23 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
     pc = ksp.getPC()
     pc.setType("lu")
     pc.setFactorSolverType("mumps")
-    eps.setFromOptions()
-    eps.solve()
+    # off-diagonal pivoting of these indefinite, non-symmetric pencils outgrows MUMPS's
+    # default workspace estimate (INFOG(1) = -9 on the S2 strip): 400 % more room, under a
+    # prefix of this solve's own (nothing left in PETSc's options for the next one)
+    prefix = f"fa_stability_{next(_SOLVES)}_"
+    eps.setOptionsPrefix(prefix)
+    options = PETSc.Options()
+    options[f"{prefix}st_mat_mumps_icntl_14"] = 400
+    try:
+        eps.setFromOptions()
+        eps.solve()
+    except PETSc.Error as err:
+        raise RuntimeError(
+            f"SLEPc failed near {target} ({err}): the target may be an eigenvalue (the "
+            "shifted matrix is then singular, as for a free translation at σ = 0): move it"
+        ) from err
+    finally:
+        options.delValue(f"{prefix}st_mat_mumps_icntl_14")
     found = eps.getConverged()
     if found < n:
         raise RuntimeError(

@@ -100,7 +100,7 @@ def test_geometric_stiffness_of_a_uniform_tension(strip):
 
 
 def test_modes_are_written_scaled(strip, tmp_path):
-    spectrum = stability.growth_rates(strip.flow, n=2, target=0.0)
+    spectrum = stability.growth_rates(strip.flow, n=2, target=-0.01)
     V = strip.flow.problem.V
     f = stability.as_function(spectrum.vectors[1], V)
     assert V.mesh.comm.allreduce(np.abs(f.x.array).max(), op=MPI.MAX) == pytest.approx(1.0)
