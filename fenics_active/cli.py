@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     stab.add_argument("--modes", type=int, default=6, help="how many eigenvalues")
     stab.add_argument("--target", type=float, default=None, help="shift (default: the scene's)")
     stab.add_argument("--dmu", type=float, default=None, help="activity of the strips")
-    stab.add_argument("--out", default="output/stability", help="folder for modes.xdmf, CSV")
+    stab.add_argument("--out", default="output/stability", help="folder for modes.xdmf/png, CSV")
     rep = sub.add_parser("report", help="write validation records and charts as one page")
     rep.add_argument("files", nargs="+", help="JSON files of `validate --json`")
     rep.add_argument("--out", default="docs/validation.md")
@@ -106,11 +106,12 @@ def _stability(args) -> int:
         for i, (v, r) in enumerate(zip(spectrum.values, spectrum.residuals, strict=True))
     ]
     stability.write_modes(out / "modes.xdmf", spectrum, V, count=len(rows))
+    stability.picture(out / "modes.png", spectrum, V, count=min(3, len(rows)), what=what)
     io.write_csv(out / "eigenvalues.csv", rows)
     say(f"{args.scene}: {what}; {spectrum.line()}")
     for row in rows:
         say(f"  mode {row['mode']}: {row['real']:.8g} {row['imag']:+.2g}i")
-    say(f"modes written to {out / 'modes.xdmf'} (one time step per mode), eigenvalues to CSV")
+    say(f"modes written to {out / 'modes.xdmf'} (one time step per mode) and modes.png")
     return 0
 
 

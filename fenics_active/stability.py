@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import pathlib
 
 import dolfinx
 import dolfinx.fem.petsc
@@ -263,3 +264,50 @@ def write_modes(path, spectrum, V, count=4, dofs=None) -> None:
     for i, vec in enumerate(spectrum.vectors[:count]):
         out.interpolate(as_function(vec, V, dofs))
         series.write([out], float(i))
+
+
+def picture(path, spectrum, V, count=3, what="eigenvalue", amplitude=0.08, camera=None):
+    """The first ``count`` modes side by side in one PNG (rank 0): the surface displaced by
+    ``amplitude`` × its size along each mode, coloured by the mode's magnitude, titled by
+    its eigenvalue (``what`` names it)."""
+    import ufl
+
+    from fenics_active import fields, plotting
+
+    mesh = V.mesh
+    out = fields.output_space(mesh, (3,))
+    X = dolfinx.fem.Function(out)
+    X.interpolate(lambda x: x)
+    size = mesh.comm.allreduce(float(np.ptp(mesh.geometry.x, axis=0).max()), op=MPI.MAX)
+    frames = []
+    for i, vec in enumerate(spectrum.vectors[:count]):
+        mode = dolfinx.fem.Function(out)
+        mode.interpolate(as_function(vec, V))
+        x = dolfinx.fem.Function(out)
+        x.x.array[:] = X.x.array + amplitude * size * mode.x.array
+        magnitude = ufl.sqrt(ufl.dot(mode, mode))
+        frame = f"{path}.mode{i}.png"
+        plotting.snapshot(x, frame, magnitude, name="|mode|", camera=camera, scalar_bar=False)
+        frames.append(frame)
+    if mesh.comm.rank != 0:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    images = [plt.imread(f) for f in frames]
+    box = plotting.crop_box(images)
+    images = [image[box] for image in images]
+    fig, axes = plt.subplots(1, len(images), figsize=(4.2 * len(images), 3.6), squeeze=False)
+    for i, (ax, image) in enumerate(zip(axes[0], images, strict=True)):
+        ax.imshow(image)
+        ax.set_axis_off()
+        ax.set_title(f"mode {i}: {spectrum.values[i].real:.6g}", fontsize=10)
+    fig.suptitle(f"{what}; colour: |mode|", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    for f in frames:
+        pathlib.Path(f).unlink()
+    return path
