@@ -119,3 +119,20 @@ def test_cli_refuses_an_unknown_scene(capsys):
     assert main(["stability", "no-such-scene"]) == 2
     if MPI.COMM_WORLD.rank == 0:  # the CLI prints on rank 0
         assert "scene one of" in capsys.readouterr().out
+
+
+def test_mode_picture(strip, tmp_path):
+    spectrum = stability.growth_rates(strip.flow, n=2, target=-0.01)
+    path = MPI.COMM_WORLD.bcast(tmp_path / "modes.png")
+    written = stability.picture(path, spectrum, strip.flow.problem.V, count=2, what="σ")
+    if MPI.COMM_WORLD.rank == 0:
+        assert written == path and path.stat().st_size > 10_000
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["modes.png"]  # no frames left
+
+
+def test_validate_skip_names_unknown_cases(capsys):
+    from fenics_active.cli import main
+
+    assert main(["validate", "--skip", "no-such-case"]) == 2
+    if MPI.COMM_WORLD.rank == 0:
+        assert "no-such-case" in capsys.readouterr().out
