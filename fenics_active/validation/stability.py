@@ -360,7 +360,7 @@ def stability_active_sheet(level: str):
 BUCKLING = dict(R=1.0, R_over_t=300.0, half_waves=4)
 
 
-def cylinder_buckling(n_angle, n_length, degree=3, modes=4):
+def cylinder_buckling(n_angle, n_length, degree=3, modes=4, with_stiffness=False):
     """(the displacement space, the spectra of critical strains ε from K₀ φ = −ε K_σ φ
     (classical) and from the nonlinear tangent's derivative, RunStats): a quarter of a
     cylinder (symmetry planes x = 0 and z = 0) of length ``half_waves`` axisymmetric
@@ -407,6 +407,8 @@ def cylinder_buckling(n_angle, n_length, degree=3, modes=4):
     classical = stability.critical_factors(K0, Ks, n=modes, target=0.0)
     tangent = stability.critical_factors(K0, Kt, n=modes, target=0.0)
     stats.stop()
+    if with_stiffness:  # the unloaded K₀ too (benchmarks/penalty_coercivity.py)
+        return problem.V, classical, tangent, stats, K0
     return problem.V, classical, tangent, stats
 
 
