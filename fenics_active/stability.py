@@ -92,7 +92,15 @@ class Spectrum:
 
 def tangent(solver) -> PETSc.Mat:
     """The solver's Jacobian at its current unknowns, as a new assembled matrix (Dirichlet
-    rows and columns identity, every operator added)."""
+    rows and columns identity, every operator added). Constrained problems (volume, area:
+    a bordered solver) are refused: their spectrum needs the constraint's rows too."""
+    from fenics_active.solvers.bordered import BorderedNewtonSolver
+
+    if isinstance(solver, BorderedNewtonSolver):
+        raise ValueError(
+            "fenics_active.stability does not handle constrained problems yet (volume or "
+            "area constraints: the bordered system's multipliers are not in the pencil)"
+        )
     A = compat.create_matrix(solver.J)
     solver._jacobian(None, None, A, A)
     return A

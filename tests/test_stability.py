@@ -136,3 +136,22 @@ def test_validate_skip_names_unknown_cases(capsys):
     assert main(["validate", "--skip", "no-such-case"]) == 2
     if MPI.COMM_WORLD.rank == 0:
         assert "no-such-case" in capsys.readouterr().out
+
+
+def test_constrained_problems_are_refused():
+    """A volume constraint's multiplier is not in the pencil: refused, not ignored (the
+    sphere of test_constraints: its forms are cached)."""
+    from fenics_active.boundary import Pinned
+    from fenics_active.constraints import EnclosedVolume
+    from fenics_active.laws import ActiveSurface, HookeanShell
+    from fenics_active.problem import ShellProblem
+    from geometries import closed
+
+    surface = closed.sphere(1.0, h=0.6, order=2, comm=MPI.COMM_WORLD)
+    laws = [HookeanShell.koiter(1.0, 0.3, 0.05), ActiveSurface(delta_mu=0.02, zeta=1.0)]
+    pins = [Pinned((0, 0, 1.0)), Pinned((0, 0, -1.0), (0, 1)), Pinned((1.0, 0, 0), (1,))]
+    problem = ShellProblem(
+        surface, laws, pins, constraints=[EnclosedVolume()], degree=2, membrane="plain"
+    )
+    with pytest.raises(ValueError, match="constrained problems"):
+        stability.tangent(problem.solver)
