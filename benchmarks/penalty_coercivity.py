@@ -49,7 +49,44 @@ def mode_energy(K0, spectrum):
     return phi.dot(y) / phi.dot(phi)
 
 
-def main():
+def chart(rows, path):
+    """Both panels against the aspect ratio (every elongated mesh here has its long side
+    around the cylinder)."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    a = np.array([float(r["aspect"]) for r in rows])
+    mu = np.array([float(r["mode_energy"]) for r in rows])
+    err = np.array([float(r["relative_error"]) for r in rows])
+    ax1.semilogy(a[mu > 0], mu[mu > 0], "o", color="C0", label="φᵀK₀φ/φᵀφ > 0")
+    ax1.semilogy(a[mu < 0], -mu[mu < 0], "x", color="C3", ms=9, label="−φᵀK₀φ/φᵀφ (negative)")
+    ax1.set(
+        xlabel="cell aspect ratio",
+        ylabel="|φᵀK₀φ| / φᵀφ",
+        title="unloaded stiffness along the first critical mode",
+    )
+    ax1.legend(fontsize=8)
+    ax2.semilogy(a, err, "o", color="C1")
+    ax2.axhline(1e-2, color="grey", ls="--", lw=0.8)
+    ax2.set(
+        xlabel="cell aspect ratio",
+        ylabel="relative error",
+        title="smallest critical strain vs t/(R√3)",
+    )
+    fig.suptitle("C0 interior penalty (β = 10, P3, penalty by cell diameter), R/t = 300")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main(argv=None):
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--replot", action="store_true", help="redraw the PNG from the CSV")
+    args = parser.parse_args(argv)
+    if args.replot:
+        from fenics_active.io import read_csv
+
+        chart(read_csv(RESULTS / "penalty_coercivity.csv"), RESULTS / "penalty_coercivity.png")
+        return
     exact = 1 / (BUCKLING["R_over_t"] * np.sqrt(3))
     rows = []
     for n_angle, n_length in MESHES:
@@ -72,26 +109,8 @@ def main():
         print(rows[-1], flush=True)
     RESULTS.mkdir(exist_ok=True)
     write_csv(RESULTS / "penalty_coercivity.csv", rows)
-    if MPI.COMM_WORLD.rank:
-        return
-    a = np.array([r["aspect"] for r in rows])
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
-    mu = np.array([r["mode_energy"] for r in rows])
-    ax1.semilogy(a[mu > 0], mu[mu > 0], "o", color="C0", label="φᵀK₀φ/φᵀφ > 0")
-    ax1.semilogy(a[mu < 0], -mu[mu < 0], "x", color="C3", ms=9, label="−φᵀK₀φ/φᵀφ (negative)")
-    ax1.set(
-        xlabel="cell aspect ratio",
-        ylabel="|φᵀK₀φ| / φᵀφ",
-        title="unloaded stiffness along the first critical mode",
-    )
-    ax1.legend(fontsize=8)
-    err = np.array([r["relative_error"] for r in rows])
-    ax2.semilogy(a, err, "o-", color="C1")
-    ax2.axhline(1e-2, color="grey", ls="--", lw=0.8)
-    ax2.set(xlabel="cell aspect ratio", ylabel="relative error", title="smallest critical strain")
-    fig.suptitle("C0 interior penalty (β = 10, P3, penalty by cell diameter), R/t = 300")
-    fig.tight_layout()
-    fig.savefig(RESULTS / "penalty_coercivity.png", dpi=110)
+    if MPI.COMM_WORLD.rank == 0:
+        chart(rows, RESULTS / "penalty_coercivity.png")
 
 
 if __name__ == "__main__":
