@@ -73,7 +73,7 @@ add_test(NAME validate-plain
 # series, which differs by 2e-9 on 3 ranks); logs and JSON in build/ranks/
 set(FA ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active)
 set(RANKS_DIR ${CMAKE_BINARY_DIR}/ranks)
-set(SPECTRA stability-dispersion stability-active-sheet)
+set(SPECTRA "stability-dispersion stability-active-sheet")  # one string: it goes into bash -c
 add_test(NAME validate-ranks
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
