@@ -15,6 +15,7 @@
 #               the shipped config stops at 0.2)
 #   WALL_LIMIT  seconds after which the run is killed (default: none)
 #   WORKDIR     scratch directory (default: a fresh mktemp -d)
+#   OS_RELEASE  os-release file to read (default /etc/os-release; for testing the skip)
 # Run it serially, e.g.  OMP_NUM_THREADS=1 nice -n 10 bash ... CHECKOUT
 set -u
 CHECKOUT=${1:-}
@@ -26,7 +27,7 @@ if [ -z "$CHECKOUT" ] || [ ! -f "$CHECKOUT/active_shell.py" ]; then
     echo "usage: $0 PATH_OF_ANCHOR_CHECKOUT [OUT_CSV]  (no active_shell.py found)" >&2
     exit 2
 fi
-. /etc/os-release 2>/dev/null || true
+. "${OS_RELEASE:-/etc/os-release}" 2>/dev/null || true
 if [ "${ID:-}" != "debian" ] || [ "${VERSION_ID:-}" != "12" ] || ! command -v apt-get >/dev/null; then
     echo "SKIP: this benchmark needs Debian 12 (python3-dolfin, legacy FEniCS 2019);"
     echo "      found ${PRETTY_NAME:-an unknown system}. Nothing was run."
