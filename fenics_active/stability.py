@@ -22,9 +22,9 @@ finds the modes that go first. Rows of Dirichlet conditions are 1 in K and 0 in 
 never near a finite target); so are the rows of unknowns without dissipation (the in-plane
 displacements of an elastic sheet under normal friction: they relax instantly). A fluid
 surface has neutral modes (σ = 0: tangential flows that keep the shape cost dissipation
-and no energy): aim the target away from 0. ``dofs=`` restricts the pencil to a subset of
-the unknowns (`component_dofs`), exact where the state decouples them (the height of a flat
-sheet from its in-plane motion).
+and no energy): aim the target away from 0. (The pencil is not restricted to the height
+unknowns even on a flat sheet: the cross viscosity η̄ couples them to the in-plane flow, and
+the height block alone gave S1 rates 25 % off, the factor η_c/(η_c − η̄²/η).)
 
 **Critical parameters of an equilibrium** (`critical_factors`). For a tangent stiffness
 K(λ) = K₀ + λ K₁ affine in a parameter (a load factor, an activity, a prestrain), the
@@ -106,22 +106,7 @@ def tangent(solver) -> PETSc.Mat:
     return A
 
 
-def _without_rows(A: PETSc.Mat, keep: PETSc.IS | None) -> PETSc.Mat:
-    return A if keep is None else A.createSubMatrix(keep, keep)
-
-
-def component_dofs(V, components) -> PETSc.IS:
-    """The owned unknowns of the listed vector components of V, as a PETSc index set in
-    the global numbering of the solver's vectors (for ``dofs=``)."""
-    bs = V.dofmap.index_map_bs
-    n_owned = V.dofmap.index_map.size_local
-    start = V.dofmap.index_map.local_range[0] * bs
-    local = np.arange(n_owned, dtype=np.int32)
-    rows = np.concatenate([start + local * bs + c for c in components]).astype(PETSc.IntType)
-    return PETSc.IS().createGeneral(np.sort(rows), comm=V.mesh.comm)
-
-
-def flow_pencil(flow, dofs=None):
+def flow_pencil(flow):
     """(K, D) of a `dynamics.Flow` at its present state (see the module docstring); the
     step displacement is set to zero and restored."""
     problem = flow.problem
@@ -140,13 +125,13 @@ def flow_pencil(flow, dofs=None):
     K = J2.copy()
     K.scale(2.0)
     K.axpy(-1.0, J1)
-    return _without_rows(K, dofs), _without_rows(D, dofs)
+    return K, D
 
 
-def growth_rates(flow, n=10, target=0.0, dofs=None, tol=1e-12) -> Spectrum:
+def growth_rates(flow, n=10, target=0.0, tol=1e-12) -> Spectrum:
     """The ``n`` growth rates σ of small perturbations of the flow's present state nearest
     ``target`` (−K φ = σ D φ), with their modes."""
-    K, D = flow_pencil(flow, dofs)
+    K, D = flow_pencil(flow)
     K.scale(-1.0)
     return solve_pencil(K, D, n, target, tol)
 
@@ -242,17 +227,10 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
     )
 
 
-def as_function(vector, V, dofs=None, name="mode") -> dolfinx.fem.Function:
-    """An eigenvector as a displacement Function of V (zero off ``dofs``), scaled to a
-    largest component of 1."""
+def as_function(vector, V, name="mode") -> dolfinx.fem.Function:
+    """An eigenvector as a displacement Function of V, scaled to a largest component of 1."""
     f = dolfinx.fem.Function(V, name=name)
-    full = compat.petsc_vec(f)
-    if dofs is None:
-        vector.copy(full)
-    else:
-        scatter = PETSc.Scatter().create(vector, None, full, dofs)
-        scatter.scatter(vector, full, addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        scatter.destroy()
+    vector.copy(compat.petsc_vec(f))
     f.x.scatter_forward()
     peak = V.mesh.comm.allreduce(float(np.abs(f.x.array).max(initial=0.0)), op=MPI.MAX)
     if peak > 0:
@@ -260,7 +238,7 @@ def as_function(vector, V, dofs=None, name="mode") -> dolfinx.fem.Function:
     return f
 
 
-def write_modes(path, spectrum, V, count=4, dofs=None) -> None:
+def write_modes(path, spectrum, V, count=4) -> None:
     """The first ``count`` modes as the time steps 0, 1, … of one XDMF displacement field,
     interpolated into the mesh's geometric degree (ParaView: step through time, warp by
     vector)."""
@@ -270,7 +248,7 @@ def write_modes(path, spectrum, V, count=4, dofs=None) -> None:
     out = dolfinx.fem.Function(fields.output_space(V.mesh, (3,)), name="mode")
     series = XDMFSeries(V.mesh, path)
     for i, vec in enumerate(spectrum.vectors[:count]):
-        out.interpolate(as_function(vec, V, dofs))
+        out.interpolate(as_function(vec, V))
         series.write([out], float(i))
 
 
