@@ -70,6 +70,31 @@ def defaults() -> dict:
     return dict(_DEFAULTS)
 
 
+def shell(surface, laws, *, bending: str = "c0ip", **keywords):
+    """A quasi-static shell problem by its bending discretisation: ``"c0ip"`` is
+    `ShellProblem` (C0 interior penalty, every law and solver), ``"hhj"`` is
+    `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law,
+    load continuation). ``keywords`` go to the chosen class."""
+    if bending == "c0ip":
+        return ShellProblem(surface, laws, **keywords)
+    if bending == "hhj":
+        from fenics_active.hhj_shell import HHJShell
+
+        unknown = set(keywords) - {
+            "boundary",
+            "loads",
+            "degree",
+            "membrane",
+            "quadrature_degree",
+            "prefix",
+            "options",
+        }
+        if unknown:
+            raise ValueError(f"bending='hhj' does not take {sorted(unknown)}")
+        return HHJShell(surface, laws, **keywords)
+    raise ValueError(f"bending must be 'c0ip' or 'hhj', got {bending!r}")
+
+
 def _elastic(laws) -> bool:
     return any(membrane_moduli(law) is not None for law in laws)
 

@@ -57,13 +57,16 @@ class ReggeMembrane:
     ``state``: the problem's `kinematics.ShellState`; ``E1``, ``E2``: numbers, Constants,
     Functions or UFL; ``bcs``: the problem's Dirichlet conditions (their rows and columns
     are left to the assembler); ``quadrature_degree``: the rule of the mass matrices.
+    With a mixed space ``V`` (displacement first, e.g. `hhj_shell.HHJShell`), ``unknown`` is
+    its Function, of which ``state.u`` is the first sub-function, and ``degree`` the
+    displacement degree.
     """
 
-    def __init__(self, state, V, E1, E2, quadrature_degree, bcs=()):
+    def __init__(self, state, V, E1, E2, quadrature_degree, bcs=(), unknown=None, degree=None):
         mesh = state.mesh
         if mesh.basix_cell() != basix.CellType.triangle:
             raise ValueError("membrane='regge' needs a triangle mesh (Regge elements on triangles)")
-        k, g = V.ufl_element().degree, mesh.geometry.cmap.degree
+        k, g = degree or V.ufl_element().degree, mesh.geometry.cmap.degree
         if k < 2:
             raise ValueError(f"membrane='regge' needs displacements of degree >= 2, got {k}")
         self.state, self.mesh = state, mesh
@@ -71,11 +74,13 @@ class ReggeMembrane:
         self.element = regge_exact(k - 1, (k - 2) + 2 * (max(k, g) - 1))
         points = self.element.points
         self.npts = points.shape[0]
-        du = ufl.TrialFunction(V)
+        dw = ufl.TrialFunction(V)
+        du = dw if unknown is None else ufl.split(dw)[0]
         strain = state.strain
         E = ufl.Jacobian(mesh)
         self.strain = self._expression(strain, points)
-        self.dstrain = self._expression(ufl.derivative(strain, state.u, du), points)
+        w = state.u if unknown is None else unknown
+        self.dstrain = self._expression(ufl.derivative(strain, w, dw), points)
         self.dbasis = self._expression(ufl.grad(du) * E, points)
         self._mass_setup(state, E1, E2, quadrature_degree)
         self.cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)

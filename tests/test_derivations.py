@@ -77,3 +77,11 @@ def test_normal_torque_reference_is_the_derived_strip():
             torque.strip_rotation(y), float(phi.subs(ns["y"], y)), rtol=1e-12, atol=1e-15
         )
     assert np.isclose(2 * p["E1"] * p["ell"] ** 2, 1 / 32)  # H1 of the case
+
+
+def test_covariant_rollup_reference_is_the_derived_state():
+    pytest.importorskip("sympy")
+    ns = runpy.run_path(str(DERIVATIONS / "rollup_covariant.py"))  # asserts the gap
+    for m in (0.25, 0.5, 1.0):
+        exact = elastic.rollup_covariant_exact(m)
+        assert np.allclose(exact[[0, 2]], ns["tip"](m), rtol=0, atol=1e-12 * elastic.ROLLUP["L"])

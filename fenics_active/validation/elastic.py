@@ -89,6 +89,71 @@ def rollup_moment(level: str):
     return out
 
 
+def rollup_covariant_exact(m: float) -> np.ndarray:
+    """Tip displacement of E1 for Koiter's covariant bending measure, which the HHJ shell
+    solves (docs/derivations/rollup_covariant.py): curvature k = M/(D λ³), the stretch λ from
+    A λ (λ² − 1)/2 + M²/(D λ³) = 0, the end turned by θ = λ L k."""
+    L, t, E = ROLLUP["L"], ROLLUP["t"], ROLLUP["E"]
+    D, A = E * t**3 / 12, E * t
+    M = m * 2 * np.pi * D / L
+    s = 1.0
+    for _ in range(50):  # Newton from the unstretched strip; converges in 3 steps
+        f = A * s * (s**2 - 1) / 2 + M**2 / (D * s**3)
+        s -= f / (A * (3 * s**2 - 1) / 2 - 3 * M**2 / (D * s**4))
+    k = M / (D * s**3)
+    theta = s * L * k
+    return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
+
+
+def rollup_hhj_tips(nx: int, degree: int = 2, steps: int = 4, membrane: str = "regge"):
+    """E1 by the nonlinear HHJ shell (`hhj_shell.HHJShell`) on an nx × 2 strip in ``steps``
+    equal load steps: {m: tip displacement} and the run's stats."""
+    from fenics_active.hhj_shell import HHJShell
+
+    L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
+    M_max = 2 * np.pi * (E * t**3 / 12) / L
+    shell = HHJShell(
+        flat.rectangle(L, b, nx, 2, order=1),
+        [HookeanShell.koiter(E, 0.0, t)],
+        [Clamped(flat.LEFT)],
+        [LineMoment(flat.RIGHT, -M_max)],
+        degree=degree,
+        membrane=membrane,
+    )
+    stats = RunStats()
+    log = solvers.root_print(shell.mesh.comm)
+    control = solvers.StepControl(
+        initial=1 / steps, maximum=1 / steps, predictor=False, easy_iterations=25
+    )
+    cont = shell.continuation(control=control, log=log)
+    tips = {}
+    targets = [j / steps for j in range(1, steps + 1)]
+    history = cont.run(
+        targets, on_target=lambda m, _: tips.__setitem__(m, shell.evaluate((L, b / 2, 0.0)))
+    )
+    stats.add(history, shell.solver.dofs)
+    return tips, stats.stop()
+
+
+@register("rollup-hhj")
+def rollup_hhj(level: str):
+    """E1 by the nonlinear HHJ shell (Regge membrane, P2), against the exact uniform state of
+    its own model (`rollup_covariant_exact`, 4.572e-4 L from E1's inextensible circle at
+    m = 1)."""
+    # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48)
+    nx, tol = (48, 1e-4) if level == "full" else (24, 5e-4)
+    tips, stats = rollup_hhj_tips(nx, 2, 4)
+    out = []
+    for m, u in tips.items():
+        exact = rollup_covariant_exact(m)
+        for k, name in ((0, "u_x"), (2, "u_z")):
+            quantity = f"tip {name} at m={m:g} (err/L)"
+            out.append(
+                record("rollup-hhj", quantity, u[k], exact[k], tol, stats, scale=ROLLUP["L"])
+            )
+    return out
+
+
 def _band(mesh, a, w):
     x = ufl.SpatialCoordinate(mesh)
     return ufl.conditional(ufl.And(ufl.ge(x[0], a - 1e-9), ufl.le(x[0], a + w + 1e-9)), 1.0, 0.0)

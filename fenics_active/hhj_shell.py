@@ -1,0 +1,328 @@
+"""The nonlinear Koiter shell by Hellan–Herrmann–Johnson moments: no interior penalty, no
+membrane locking, any number of ranks.
+
+Neunteufel & Schöberl, "The Hellan-Herrmann-Johnson method for nonlinear shells", Computers &
+Structures 225 (2019) 106109, with the membrane strain interpolated into Regge ("Avoiding
+membrane locking with Regge interpolation", CMAME 373 (2021) 113524). `hhj.LinearHHJShell`
+is its linearisation about the reference surface (tested: the Jacobian of this module at
+u = 0 is that matrix).
+
+Unknowns on a triangulated surface (geometry order g ≤ 2), degree k ≥ 2: the displacement
+u ∈ [P_k]³ (C0) and the moment σ ∈ HHJ_{k−1} (tangential symmetric tensors of the reference
+surface whose normal–normal component σ_μμ is single-valued on every edge), solved for as
+σ = D s with D = F1 + F2 so that all blocks scale alike. The solution is a
+stationary point of
+
+    Π(u, σ) = W_m(u) + b(σ, u) − ½ ∫ σ : 𝒞⁻¹ σ dS − λ W_ext(u),
+    b(σ, u) = Σ_T ∫_T σ : κ_T(u) dS + Σ_E ∫_E σ_μμ (θ_E(u) − θ_E(0)) ds,
+
+on the reference surface (dS, ds its area and length), with
+- κ_T = E^i (C_ij − C⁰_ij) E^j inside each cell: C_ij = −n·∂_i∂_j x the curvature tensor
+  (`geometry.SurfaceGeometry`, the paper's sign: a sphere with outward normal has C = g/R) in
+  the cell's reference coordinates, C⁰ that of the reference surface, E^i the reference dual
+  basis (a tangential tensor of the reference surface);
+- θ_E the signed angle between the normals of the two cells of an interior edge
+  (`geometry.edge_angle`, the sign of C_μμ: the distributional curvature θ μ⊗μ δ_E that a
+  C0 surface carries on its edges), and on a clamped or symmetry edge the angle from the cell
+  normal to the prescribed one (`boundary`), minus its value on the reference surface;
+- 𝒞 κ = F1 κ + F2 tr(κ) P, P = I − N ⊗ N the reference projector: the bending law of
+  `laws.HookeanShell` (label ``ElasticConstitutiveEquationmij``; Koiter's F1 = D(1 − ν),
+  F2 = D ν), so that σ = 𝒞 κ in the smooth limit, the bending moment;
+- W_m the Hookean membrane energy of the Green–Lagrange strain, E1/2 |ε|² + E2/2 (tr ε)² (the
+  same law's E1, E2; `laws.HookeanShell.koiter`: E1 = E t/(1 + ν), E2 = E t ν/(1 − ν²)), by
+  default with ε
+  interpolated cell by cell into Regge_{k−1} (`regge.ReggeMembrane`; ``membrane="plain"``
+  keeps ε itself, which locks on thin curved shells).
+
+Stationarity in σ gives 𝒞⁻¹σ = κ(u) in the HHJ sense (cell curvature and edge kinks
+together, tested against every σ), in u the virtual work of the moment on the distributional
+curvature: no penalty, no mesh-dependent parameter. The edge angle is an atan2 of the two
+normals, smooth through any rotation, so the end of a strip may roll through 2π.
+
+Edge conditions: the displacement conditions of `boundary` hold strongly. Where the rotation
+is prescribed (Clamped, Symmetry) the edge term is kept, which imposes the normal weakly, and
+σ_μμ is free. A `loads.LineMoment` M on an edge is σ_μμ = λ M there (essential), its edge
+term the angle from the reference normal: its work is then M times the edge's rotation, as in
+`loads.LineMoment`. On every other boundary edge σ_μμ = 0 and the term drops out.
+
+Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
+shell (E1, E2, F1, F2) only, and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
+Neunteufel & Schöberl 2019), not the mixed C_i^j − C⁰_i^j that the paper's virtual work pairs
+with m̄^i_j. The two agree to first order in the strain and differ by O(t²/L²) at large
+rotation: rolled up by an end moment, a strip shortens with this measure and lengthens with
+the mixed one, and either way its end turns by slightly more than 2π at m = 1: the tip stops
+4.572e-4 L short of the clamp (docs/derivations/rollup_covariant.py; mixed: 4.567e-4 L,
+docs/derivations/rollup_extensible.py), against E1's inextensible reference. The measure
+b_ij/J − B_ij of the anchor's repository (J the area ratio) was tried: on a strip with free
+long edges it widens the strip instead (ε_yy = D k²/A, measured 2.24e-4) and misses E1 by as
+much (4.56e-4 L); the anchor holds its long edges (u_y = 0), where it is exact.
+"""
+
+from __future__ import annotations
+
+import numbers
+from types import SimpleNamespace
+
+import basix
+import basix.ufl
+import dolfinx
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+from fenics_active import fields, meshes, solvers
+from fenics_active.geometry import angle_between, edge_angle
+from fenics_active.kinematics import ShellState
+from fenics_active.laws import HookeanShell
+from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
+from fenics_active.problem import defaults
+from fenics_active.regge import ReggeMembrane
+
+_LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
+
+
+class HHJShell:
+    """The nonlinear HHJ Koiter shell on ``surface`` (a `meshes.Surface` of triangles).
+
+    ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers and no
+    other (e.g. ``HookeanShell.koiter(E, nu, t)``); ``boundary``: Clamped, SimplySupported,
+    Symmetry, Pinned; ``loads``: SurfaceForce, LineForce, PointForce (dead) and LineMoment,
+    all scaled by the load factor; ``membrane``: "regge" (default) or "plain". The interface
+    of `problem.ShellProblem` that continuation and the validation cases use: ``solver`` (a
+    `solvers.NewtonSolver` under ``prefix``), ``set_load_factor``, ``solve``,
+    ``continuation``, ``evaluate``; `problem.shell` chooses between the two.
+    """
+
+    def __init__(
+        self, surface, laws, boundary=(), loads=(), degree=None, membrane=None,
+        quadrature_degree=None, prefix="hhj_", options=None,
+    ):  # fmt: skip
+        degree = 2 if degree is None else degree
+        membrane = membrane or defaults()["membrane"]  # `problem.method_defaults`
+        self.moduli = self._moduli(laws)
+        self._check(surface, degree, membrane, loads)
+        self.mesh, self.surface, self.degree = surface.mesh, surface, degree
+        self.boundary, self.loads = list(boundary), list(loads)
+        F1, F2 = self.moduli["F1"], self.moduli["F2"]
+        self.D = F1 + F2  # the scale of σ (Koiter: E t³/(12(1 − ν²)))
+        self.quadrature_degree = quadrature_degree or 2 * degree
+        cell = self.mesh.basix_cell()
+        elements = [
+            basix.ufl.element("Lagrange", cell, degree, shape=(3,)),
+            basix.ufl.element("HHJ", cell, degree - 1),
+        ]
+        self.W = dolfinx.fem.functionspace(self.mesh, basix.ufl.mixed_element(elements))
+        self.w = dolfinx.fem.Function(self.W, name="u_s")
+        self.load_factor = dolfinx.fem.Constant(self.mesh, 0.0)
+        self.state = ShellState(self.mesh, ufl.split(self.w)[0])
+        self.N = meshes.reference_normal(self.mesh)
+        self.bcs = self._displacement_bcs() + self._moment_bcs()
+        E1, E2 = self.moduli["E1"], self.moduli["E2"]
+        operators = []
+        if membrane == "regge":
+            operators.append(
+                ReggeMembrane(
+                    self.state, self.W, E1, E2, self.quadrature_degree, self.bcs,
+                    unknown=self.w, degree=degree,
+                )
+            )  # fmt: skip
+        residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
+        self._points = self._point_dofs()
+        nodal = self._nodal_vector if self._points else None
+        self.solver = solvers.NewtonSolver(
+            residual, self.w, self.bcs, prefix, options, nodal, operators
+        )
+
+    @staticmethod
+    def _moduli(laws):
+        """E1, E2, F1, F2 of the one isotropic Hookean law, refused otherwise."""
+        laws = list(laws)
+        if len(laws) != 1 or not isinstance(laws[0], HookeanShell):
+            names = [type(law).__name__ for law in laws]
+            raise ValueError(f"bending='hhj' takes one HookeanShell law, got {names}")
+        moduli = dict(laws[0].moduli)
+        others = sorted(set(moduli) - {"E1", "E2", "F1", "F2"})
+        if others:
+            raise ValueError(f"bending='hhj' has the moduli E1, E2, F1, F2 only; got also {others}")
+        for name in ("E1", "E2", "F1", "F2"):
+            value = moduli.setdefault(name, 0.0)
+            if not isinstance(value, numbers.Real):
+                raise ValueError(
+                    f"bending='hhj': {name} must be a number, got {type(value).__name__}"
+                )
+        if not moduli["F1"] > 0 or not moduli["F1"] + 2 * moduli["F2"] > 0:
+            raise ValueError(f"bending='hhj' needs F1 > 0 and F1 + 2 F2 > 0, got {moduli}")
+        return {k: float(v) for k, v in moduli.items()}
+
+    @staticmethod
+    def _check(surface, degree, membrane, loads):
+        mesh = surface.mesh
+        if mesh.basix_cell() != basix.CellType.triangle:
+            raise ValueError("bending='hhj' needs a triangle mesh (HHJ and Regge are on triangles)")
+        if mesh.geometry.cmap.degree > 2:
+            raise ValueError("bending='hhj': geometry order > 2 (the edge rule is not exact)")
+        if int(degree) != degree or degree < 2:
+            raise ValueError(f"bending='hhj' needs displacements of degree >= 2, got {degree}")
+        if membrane not in ("regge", "plain"):
+            raise ValueError(
+                f"bending='hhj': membrane must be 'regge' or 'plain', got {membrane!r}"
+            )
+        for load in loads:
+            if not isinstance(load, _LOADS):
+                names = ", ".join(c.__name__ for c in _LOADS)
+                raise ValueError(f"bending='hhj': unsupported load {type(load).__name__} ({names})")
+            check(load, surface)
+
+    # the functional ---------------------------------------------------------------------
+    def _measures(self):
+        md = {"quadrature_degree": self.quadrature_degree}
+        return SimpleNamespace(
+            dx=ufl.dx(domain=self.mesh, metadata=md),
+            dS=ufl.dS(domain=self.mesh, metadata=md),
+            ds=ufl.ds(domain=self.mesh, subdomain_data=self.surface.facet_tags, metadata=md),
+        )
+
+    def _lagrangian(self, plain_membrane):
+        m = self._measures()
+        sigma = self.D * ufl.split(self.w)[1]
+        P = ufl.Identity(3) - ufl.outer(self.N, self.N)
+        F1, F2, E1, E2 = (self.moduli[k] for k in ("F1", "F2", "E1", "E2"))
+        # 𝒞⁻¹ of 𝒞κ = F1 κ + F2 tr(κ) P
+        compliance = (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
+        Pi = self._coupling(sigma, m) - ufl.inner(compliance, sigma) / 2 * m.dx
+        if plain_membrane:
+            eps, G_inv = self.state.strain, self.state.rest.g_inv
+            energy = (
+                E1 / 2 * ufl.inner(G_inv * eps, eps * G_inv) + E2 / 2 * ufl.inner(G_inv, eps) ** 2
+            )
+            Pi += energy * m.dx
+        return Pi - self.load_factor * self._external(m)
+
+    def _coupling(self, sigma, m):
+        """b(σ, u): the moment on the cell curvature change and on the edge kinks."""
+        cur, rest, N = self.state.cur, self.state.rest, self.N
+        mu = ufl.FacetNormal(self.mesh)
+
+        def nn(side):
+            return ufl.dot(mu(side), sigma(side) * mu(side))
+
+        cells = ufl.inner(sigma, rest.ambient(cur.C - rest.C)) * m.dx
+        kink = edge_angle(cur, N) - edge_angle(rest, N)
+        b = cells + (nn("+") + nn("-")) / 2 * kink * m.dS
+        tau = ufl.cross(N, mu)
+        for c in self.boundary:
+            if c.prescribes_rotation:
+                angle = angle_between(cur.n, c.target_normal(self.state, cur), tau)
+                angle -= angle_between(rest.n, c.target_normal(self.state, rest), tau)
+                b += ufl.dot(mu, sigma * mu) * angle * m.ds(c.tag)
+        for load in self.loads:
+            if isinstance(load, LineMoment):
+                b += ufl.dot(mu, sigma * mu) * angle_between(cur.n, rest.n, tau) * m.ds(load.tag)
+        return b
+
+    def _external(self, m):
+        """W_ext at load factor 1 (dead forces; moments enter through σ_μμ, point forces
+        as nodal values)."""
+        u = ufl.split(self.w)[0]
+        work = ufl.dot(dolfinx.fem.Constant(self.mesh, np.zeros(3)), u) * m.dx
+        for load in self.loads:
+            if isinstance(load, (SurfaceForce, LineForce)):
+                f = dolfinx.fem.Constant(self.mesh, np.asarray(load.force, dtype=float))
+                work += ufl.dot(f, u) * (m.dx if isinstance(load, SurfaceForce) else m.ds(load.tag))
+        return work
+
+    # edge conditions ----------------------------------------------------------------------
+    def _displacement_bcs(self):
+        return [bc for c in self.boundary for bc in c.dirichlet(self.W.sub(0), self.surface)]
+
+    def _moment_bcs(self):
+        """σ_μμ = λ M/D... (as s) on moment edges, 0 on the other edges whose rotation is
+        free."""
+        top = self.mesh.topology
+        top.create_connectivity(1, 2)
+        facets = dolfinx.mesh.exterior_facet_indices(top)
+        held = [self.surface.facets(c.tag) for c in self.boundary if c.prescribes_rotation]
+        moments = [f for f in self.loads if isinstance(f, LineMoment)]
+        loaded = [self.surface.facets(f.tag) for f in moments]
+        taken = np.concatenate(held + loaded) if held or loaded else np.zeros(0, np.int32)
+        free = np.setdiff1d(facets, taken).astype(np.int32)
+        S = self.W.sub(1)
+        Sc, _ = S.collapse()
+        bcs = [dolfinx.fem.dirichletbc(dolfinx.fem.Function(Sc), self._edge_dofs(free), S)]
+        self._moment_values = []
+        for load, edges in zip(moments, loaded, strict=True):
+            value = dolfinx.fem.Function(Sc)
+            self._moment_values.append((value, float(load.moment) / self.D))
+            bcs.append(dolfinx.fem.dirichletbc(value, self._edge_dofs(edges), S))
+        return bcs
+
+    def _edge_dofs(self, facets):
+        S = self.W.sub(1)
+        Sc, _ = S.collapse()
+        return dolfinx.fem.locate_dofs_topological((S, Sc), 1, np.asarray(facets, np.int32))
+
+    def _set_moments(self, lam):
+        """s = λ M/D P on the moment edges' dofs: its σ_μμ is λ M on every edge."""
+        if not self._moment_values:
+            return
+        N = self.N
+        P = ufl.Identity(3) - ufl.outer(N, N)
+        for value, ratio in self._moment_values:
+            points = value.function_space.element.interpolation_points()
+            expr = dolfinx.fem.Expression(lam * ratio * P, points)
+            value.interpolate(expr)
+
+    # point forces ---------------------------------------------------------------------------
+    def _point_dofs(self):
+        """[(W dofs owned here, value)] of every point force component."""
+        out = []
+        for load in (f for f in self.loads if isinstance(f, PointForce)):
+            found = False
+            for c, value in enumerate(load.force):
+                sub = self.W.sub(0).sub(c)
+                Vc, to_w = sub.collapse()
+                dofs, _ = PointForce(load.point, load.force).nodal(Vc)
+                owned = dofs[dofs < Vc.dofmap.index_map.size_local]
+                found = True
+                out.append((np.asarray(to_w)[owned], value))
+            if not found:
+                raise ValueError(f"point force at {load.point}: no mesh node there")
+        return out
+
+    def _nodal_vector(self):
+        b = self.solver.b.duplicate()
+        b.set(0.0)
+        lam = float(self.load_factor.value)
+        for dofs, value in self._points:
+            b.setValuesLocal(
+                dofs.astype(np.int32), np.full(dofs.size, lam * value), PETSc.InsertMode.ADD_VALUES
+            )
+        b.assemble()
+        return b
+
+    # solving ------------------------------------------------------------------------------
+    def set_load_factor(self, lam: float) -> None:
+        self.load_factor.value = lam
+        self._set_moments(lam)
+
+    def solve(self) -> solvers.SolveReport:
+        return self.solver.solve()
+
+    def continuation(self, set_parameter=None, control=None, log=None) -> solvers.Continuation:
+        """The load factor (or ``set_parameter``) walked with `solvers.Continuation`."""
+        control = control or solvers.StepControl()
+        update = set_parameter or self.set_load_factor
+        return solvers.Continuation(self.solver, update, control=control, log=log)
+
+    @property
+    def displacement(self) -> dolfinx.fem.Function:
+        """u in its own P_k space (interpolated: forms on a collapsed sub-space of the mixed
+        element are wrong on gmsh meshes in DOLFINx 0.9, `hhj.LinearHHJShell.displacement`)."""
+        V = dolfinx.fem.functionspace(self.mesh, ("Lagrange", self.degree, (3,)))
+        u = dolfinx.fem.Function(V, name="u")
+        u.interpolate(self.w.sub(0))
+        return u
+
+    def evaluate(self, point) -> np.ndarray:
+        """u at the point of the surface nearest to ``point`` (every rank gets it)."""
+        return fields.evaluate(self.displacement, point)

@@ -1,0 +1,85 @@
+"""The nonlinear HHJ Koiter shell (fenics_active.hhj_shell)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+from petsc4py import PETSc
+from test_variations import _jacobian_check
+
+from fenics_active.boundary import Clamped
+from fenics_active.hhj import LinearHHJShell
+from fenics_active.hhj_shell import HHJShell
+from fenics_active.laws import HookeanShell
+from fenics_active.loads import SurfaceForce
+from fenics_active.validation import elastic
+from geometries.curved import cylinder_sector
+
+E, NU, T = 1.0e3, 0.3, 0.05
+
+
+def sector(order=2):
+    """A quarter cylinder (clamped at tag 1 in the tests, free elsewhere)."""
+    return cylinder_sector(1.0, 1.0, (0.0, np.pi / 2), 4, 2, order=order)
+
+
+def _solver_view(shell):
+    return SimpleNamespace(solver=shell.solver, u=shell.w, V=shell.W, bcs=shell.bcs)
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="LinearHHJShell is serial")
+@pytest.mark.parametrize("membrane", ["regge", "plain"])
+@pytest.mark.parametrize("order", [1, 2])
+def test_jacobian_at_rest_is_the_linear_hhj_matrix(membrane, order):
+    """Linearised about the reference surface, the nonlinear shell is `hhj.LinearHHJShell`
+    (written independently: H_N(u), the conormal rotation jumps, ε(u) = sym(P∇uP)): the
+    Jacobian at u = 0 equals its matrix, σ's sign flipped, on a faceted cylinder (the sign
+    and scaling of every term, the edge kinks of the reference, the clamp's rotation term,
+    the Regge operator) and on a curved (order-2) one (the reference curvature)."""
+    surface = sector(order=order)
+    boundary = [Clamped(1)]
+    shell = HHJShell(surface, [HookeanShell.koiter(E, NU, T)], boundary, membrane=membrane)
+    linear, _ = LinearHHJShell(surface, E, NU, T, boundary, regge=membrane == "regge").matrix()
+    x = shell.solver.b.duplicate()
+    x.set(0.0)
+    shell.solver._jacobian(shell.solver.snes, x, shell.solver.A, shell.solver.A)
+    # the linear shell's moment is H_N(u) = −(C − C⁰) to first order: σ of the other sign
+    sign = x.duplicate()
+    sign.set(1.0)
+    moments = np.asarray(shell.W.sub(1).collapse()[1], dtype=np.int32)
+    sign.setValues(moments, -np.ones(moments.size))
+    sign.assemble()
+    linear.diagonalScale(sign, sign)
+    scale = linear.norm(PETSc.NormType.INFINITY)
+    diff = shell.solver.A.copy()
+    diff.axpy(-1.0, linear, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
+    assert diff.norm(PETSc.NormType.INFINITY) < 1e-10 * scale
+
+
+def test_jacobian_matches_finite_differences_when_deformed():
+    """At a large deformation (rotations of order 1, moments nonzero), Regge membrane, on any
+    number of ranks."""
+    shell = HHJShell(
+        sector(), [HookeanShell.koiter(E, NU, T)], [Clamped(1)], [SurfaceForce((0.0, 0.0, -1.0))]
+    )
+    shell.set_load_factor(1.0)
+    shell.w.sub(0).interpolate(
+        lambda x: np.stack([0.3 * x[2] ** 2, 0.2 * x[0] * x[1], -0.4 * x[0] ** 2])
+    )
+    shell.w.sub(1).interpolate(lambda x: np.stack([np.ones_like(x[0])] * 9) * 0.1)
+    for bc in shell.bcs:
+        bc.set(shell.w.x.array, alpha=0.0)
+    shell.w.x.scatter_forward()
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
+def test_rollup_reaches_the_exact_solution_of_its_model():
+    """E1 on 12 × 2 P2 cells, four load steps: the tip against the uniform state of the
+    covariant model (docs/derivations/rollup_covariant.py): measured 1.6e-3 L at m = 1 (h⁴:
+    9.7e-5 on 24 cells, 6.2e-6 on 48) in 85 SNES iterations."""
+    tips, stats = elastic.rollup_hhj_tips(12, degree=2, steps=4)
+    errors = [np.abs(u - elastic.rollup_covariant_exact(m)).max() for m, u in tips.items()]
+    assert sorted(tips) == [0.25, 0.5, 0.75, 1.0]
+    assert max(errors) / elastic.ROLLUP["L"] < 2.5e-3
+    assert stats.iterations <= 90
