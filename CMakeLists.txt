@@ -49,7 +49,7 @@ endforeach()
 # the validation registry at the issue's tolerances, on two ranks, with its JSON record
 add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
-                 rollup-moment active-hinge end-shear scordelis-lo slit-annular
+                 rollup-moment rollup-hhj active-hinge end-shear scordelis-lo slit-annular
                  flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
                  thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
                  mechanochemical-flat normal-torque

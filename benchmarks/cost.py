@@ -51,6 +51,11 @@ def scene(name):
         degree = int(name[-1])
         load = LineMoment(flat.RIGHT, -1.0)
         return elastic._cantilever(12.0, 1.0, 0.1, 1.2e6, 48, load, degree), "roll-up strip"
+    if name in ("koiter-hhj-p2", "koiter-hhj-p3"):
+        degree = int(name[-1])
+        load = LineMoment(flat.RIGHT, -1.0)
+        problem = elastic._cantilever(12.0, 1.0, 0.1, 1.2e6, 48, load, degree, bending="hhj")
+        return problem, "roll-up strip, HHJ moments"
     if name == "koiter-active-p2":
         surface = flat.rectangle(10.0, 1.0, 96, 1, order=1)
         amplitude = dolfinx.fem.Constant(surface.mesh, 0.0)
@@ -71,7 +76,14 @@ def scene(name):
     raise KeyError(f"unknown scene {name!r}")
 
 
-PLAN = ("koiter-p2", "koiter-active-p2", "viscous-helfrich-p2", "koiter-p3")
+PLAN = (
+    "koiter-p2",
+    "koiter-active-p2",
+    "viscous-helfrich-p2",
+    "koiter-p3",
+    "koiter-hhj-p2",
+    "koiter-hhj-p3",
+)
 
 
 def flops(code: str, kernel: str) -> int:
@@ -112,7 +124,7 @@ def _measure(name, cold):
     t0 = time.perf_counter()
     problem, what = scene(name)
     build_s = time.perf_counter() - t0
-    u = problem.u
+    u = problem.solver.u  # the unknowns: u, or (u, σ) of the HHJ shell
     J = ufl.derivative(problem.residual, u, ufl.TrialFunction(u.function_space))
     options = ffcx.options.get_options()
     ffcx_s, sizes, counts = 0.0, {}, {}

@@ -74,13 +74,23 @@ NGSOLVE_PLAN = {
     "end-shear": {2: (8, 16)},
 }
 # fenics_active methods: keywords of ShellProblem, and the plan of each (default FENICS_PLAN)
-FENICS_METHODS = {"c0ip": {}, "c0ip-regge": {"membrane": "regge"}}
+FENICS_METHODS = {
+    "c0ip": {"membrane": "plain"},
+    "c0ip-regge": {"membrane": "regge"},
+    "hhj": {"bending": "hhj"},  # hhj_shell.HHJShell, Regge membrane
+}
 METHOD_PLANS = {
     "c0ip-regge": {
         "scordelis-lo": {2: (8, 16, 24), 3: (4, 8, 16)},
         "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16, 24)},
         "rollup": {2: (24, 48, 96)},
-    }
+    },
+    "hhj": {
+        "rollup": {2: (12, 24, 48), 3: (8, 16)},
+        "scordelis-lo": {2: (4, 8, 16), 3: (4, 8)},
+        "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16)},
+        "end-shear": {2: (8, 16, 32)},
+    },
 }
 QUICK_FENICS = {"rollup": {2: (24, 48)}, "scordelis-lo": {2: (8, 16)}}
 QUICK_NGSOLVE = {"rollup": {2: (8, 16)}, "scordelis-lo": {2: (8, 16)}}

@@ -121,7 +121,8 @@ class Pinned:
 def nearest_node(V, point) -> np.ndarray:
     """The dof coordinate of ``V`` nearest to ``point`` (the same on every rank)."""
     p = np.asarray(point, dtype=float)
-    x = V.tabulate_dof_coordinates()
+    space = V.collapse()[0] if V.component() else V  # a sub-space of a mixed space
+    x = space.tabulate_dof_coordinates()
     d = np.linalg.norm(x - p, axis=1) if len(x) else np.array([np.inf])
     i = int(np.argmin(d))
     best = V.mesh.comm.allreduce((float(d[i]), V.mesh.comm.rank), op=MPI.MINLOC)

@@ -126,11 +126,11 @@ class HHJShell:
                     unknown=self.w, degree=degree,
                 )
             )  # fmt: skip
-        residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
+        self.residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
         self._points = self._point_dofs()
         nodal = self._nodal_vector if self._points else None
         self.solver = solvers.NewtonSolver(
-            residual, self.w, self.bcs, prefix, options, nodal, operators
+            self.residual, self.w, self.bcs, prefix, options, nodal, operators
         )
 
     @staticmethod
@@ -236,8 +236,8 @@ class HHJShell:
         return [bc for c in self.boundary for bc in c.dirichlet(self.W.sub(0), self.surface)]
 
     def _moment_bcs(self):
-        """σ_μμ = λ M/D... (as s) on moment edges, 0 on the other edges whose rotation is
-        free."""
+        """σ_μμ = λ M on the edges of a LineMoment M (set by `_set_moments`) and 0 on the
+        other edges whose rotation is free."""
         top = self.mesh.topology
         top.create_connectivity(1, 2)
         facets = dolfinx.mesh.exterior_facet_indices(top)
@@ -274,19 +274,15 @@ class HHJShell:
 
     # point forces ---------------------------------------------------------------------------
     def _point_dofs(self):
-        """[(W dofs owned here, value)] of every point force component."""
+        """[(W dofs owned here, value)] of every point force component (`loads.PointForce`
+        locates the node, on every rank)."""
         out = []
         for load in (f for f in self.loads if isinstance(f, PointForce)):
-            found = False
             for c, value in enumerate(load.force):
-                sub = self.W.sub(0).sub(c)
-                Vc, to_w = sub.collapse()
-                dofs, _ = PointForce(load.point, load.force).nodal(Vc)
+                Vc, to_w = self.W.sub(0).sub(c).collapse()
+                dofs, _ = load.nodal(Vc)
                 owned = dofs[dofs < Vc.dofmap.index_map.size_local]
-                found = True
                 out.append((np.asarray(to_w)[owned], value))
-            if not found:
-                raise ValueError(f"point force at {load.point}: no mesh node there")
         return out
 
     def _nodal_vector(self):

@@ -50,6 +50,13 @@ from fenics_active import compat
 from fenics_active.hhj import regge_exact
 
 
+def _first_subspace_positions(W) -> np.ndarray:
+    """Where the dofs of ``W.sub(0)`` sit in a cell's dof list of the mixed space ``W`` (the
+    same in every cell: the element's layout)."""
+    cell, sub = W.dofmap.cell_dofs(0), W.sub(0).dofmap.cell_dofs(0)
+    return np.array([int(np.flatnonzero(cell == d)[0]) for d in sub])
+
+
 class ReggeMembrane:
     """The Hookean membrane energy (moduli E1, E2) with the strain interpolated into Regge,
     as a cell operator of a `solvers.NewtonSolver` (``add_residual``, ``add_jacobian``).
@@ -84,8 +91,11 @@ class ReggeMembrane:
         self.dbasis = self._expression(ufl.grad(du) * E, points)
         self._mass_setup(state, E1, E2, quadrature_degree)
         self.cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
-        dofmap = V.dofmap.list[: self.cells.size]
         bs = V.dofmap.index_map_bs
+        # cell dofs that carry the displacement: all of them, or those of a mixed space's
+        # first sub-space (the other columns of ∂ε̂/∂w vanish)
+        self.columns = slice(None) if unknown is None else _first_subspace_positions(V)
+        dofmap = V.dofmap.list[: self.cells.size][:, self.columns]
         self.blocks = dofmap  # block (node) indices of every owned cell
         self.dofs = (dofmap[:, :, None] * bs + np.arange(bs)).reshape(dofmap.shape[0], -1)
         fixed = np.zeros(V.dofmap.index_map.size_local * bs + V.dofmap.index_map.num_ghosts * bs)
@@ -113,8 +123,10 @@ class ReggeMembrane:
         dofs]): the point axis after the value axes, as the interpolation matrix wants."""
         n = self.cells.size
         values = expression.eval(self.mesh, self.cells)
-        tail = (self.dofs.shape[1],) if dofs else ()
+        tail = (-1,) if dofs else ()
         values = values.reshape(n, self.npts, *value_shape, *tail)
+        if dofs:
+            values = values[..., self.columns]
         return np.moveaxis(values, 1, 1 + len(value_shape))
 
     def mass(self) -> np.ndarray:

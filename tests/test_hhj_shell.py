@@ -78,7 +78,7 @@ def test_rollup_reaches_the_exact_solution_of_its_model():
     """E1 on 12 × 2 P2 cells, four load steps: the tip against the uniform state of the
     covariant model (docs/derivations/rollup_covariant.py): measured 1.6e-3 L at m = 1 (h⁴:
     9.7e-5 on 24 cells, 6.2e-6 on 48) in 85 SNES iterations."""
-    tips, stats = elastic.rollup_hhj_tips(12, degree=2, steps=4)
+    tips, stats = elastic.rollup_tips(12, 2, bending="hhj")
     errors = [np.abs(u - elastic.rollup_covariant_exact(m)).max() for m, u in tips.items()]
     assert sorted(tips) == [0.25, 0.5, 0.75, 1.0]
     assert max(errors) / elastic.ROLLUP["L"] < 2.5e-3

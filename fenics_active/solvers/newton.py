@@ -49,6 +49,7 @@ class NewtonSolver:
         self.snes.setFromOptions()
         self._watch_residuals()
         self.x = self.b.duplicate()
+        self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
 
     def _watch_residuals(self):
         self._history = []
@@ -104,9 +105,23 @@ class NewtonSolver:
                     op.add_residual(local.array)
         if self.nodal_loads is not None:
             b.axpy(-1.0, self.nodal_loads())
-        compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
+        if self._misses_dirichlet_values(x):
+            compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         compat.set_bc(b, self.bcs, x, -1.0)
+
+    def _misses_dirichlet_values(self, x) -> bool:
+        """Whether x differs from a Dirichlet value g (on any rank). Only then is the lifting
+        J (g − x) of the residual nonzero: after the first Newton step of a solve x holds
+        every value, and the lifting, which costs about one Jacobian assembly over the cells
+        that touch a condition, would add exact zeros."""
+        if not self.bcs:
+            return False
+        gap = self._gap
+        with gap.localForm() as local:
+            local.set(0.0)
+        compat.set_bc(gap, self.bcs, x, 1.0)
+        return gap.norm(PETSc.NormType.NORM_INFINITY) > 0.0
 
     def _jacobian(self, snes, x, A, P):
         A.zeroEntries()

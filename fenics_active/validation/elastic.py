@@ -12,7 +12,7 @@ from fenics_active import solvers
 from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce
-from fenics_active.problem import ShellProblem
+from fenics_active.problem import ShellProblem, shell
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
 from geometries.curved import cylinder_sector, slit_annulus, sphere_zone
@@ -32,7 +32,7 @@ def _solve(problem, targets, control, stats, set_parameter=None, on_target=None)
 def _cantilever(L, b, t, E, nx, load, degree=2, **method):
     """A strip L × b (nx × 2 cells) of a Koiter shell (ν = 0), clamped at x = 0; ``method``:
     keywords of `ShellProblem` (e.g. ``membrane="regge"``)."""
-    return ShellProblem(
+    return shell(
         flat.rectangle(L, b, nx, 2, order=1),
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=[Clamped(flat.LEFT)],
@@ -105,36 +105,6 @@ def rollup_covariant_exact(m: float) -> np.ndarray:
     return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
 
 
-def rollup_hhj_tips(nx: int, degree: int = 2, steps: int = 4, membrane: str = "regge"):
-    """E1 by the nonlinear HHJ shell (`hhj_shell.HHJShell`) on an nx × 2 strip in ``steps``
-    equal load steps: {m: tip displacement} and the run's stats."""
-    from fenics_active.hhj_shell import HHJShell
-
-    L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
-    M_max = 2 * np.pi * (E * t**3 / 12) / L
-    shell = HHJShell(
-        flat.rectangle(L, b, nx, 2, order=1),
-        [HookeanShell.koiter(E, 0.0, t)],
-        [Clamped(flat.LEFT)],
-        [LineMoment(flat.RIGHT, -M_max)],
-        degree=degree,
-        membrane=membrane,
-    )
-    stats = RunStats()
-    log = solvers.root_print(shell.mesh.comm)
-    control = solvers.StepControl(
-        initial=1 / steps, maximum=1 / steps, predictor=False, easy_iterations=25
-    )
-    cont = shell.continuation(control=control, log=log)
-    tips = {}
-    targets = [j / steps for j in range(1, steps + 1)]
-    history = cont.run(
-        targets, on_target=lambda m, _: tips.__setitem__(m, shell.evaluate((L, b / 2, 0.0)))
-    )
-    stats.add(history, shell.solver.dofs)
-    return tips, stats.stop()
-
-
 @register("rollup-hhj")
 def rollup_hhj(level: str):
     """E1 by the nonlinear HHJ shell (Regge membrane, P2), against the exact uniform state of
@@ -142,7 +112,7 @@ def rollup_hhj(level: str):
     m = 1)."""
     # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48)
     nx, tol = (48, 1e-4) if level == "full" else (24, 5e-4)
-    tips, stats = rollup_hhj_tips(nx, 2, 4)
+    tips, stats = rollup_tips(nx, 2, bending="hhj")
     out = []
     for m, u in tips.items():
         exact = rollup_covariant_exact(m)
@@ -322,7 +292,7 @@ def scordelis_problem(n: int, degree: int = 2, options=None, comm=None, **method
         Symmetry(flat.BOTTOM, 1),  # mid-section y = 0: symmetry plane y = 0
         SimplySupported(flat.TOP, components=(0, 2)),  # rigid diaphragm: u_x = u_z = 0
     ]
-    return ShellProblem(
+    return shell(
         surface,
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=boundary,
@@ -416,7 +386,7 @@ def ring_problem(slenderness: float, n: int, degree: int = 2, comm=None, **metho
     ``membrane="regge"``): (problem, scene)."""
     R, E, nu = RING["R"], RING["E"], RING["nu"]
     scene = ring_scene(slenderness, n, comm)
-    problem = ShellProblem(
+    problem = shell(
         scene.surface,
         [HookeanShell.koiter(E, nu, R / slenderness)],
         boundary=scene.boundary,
@@ -493,7 +463,7 @@ def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
     c = PINCHED_CYLINDER
     stats = RunStats()
     scene = cylinder_scene(n)
-    problem = ShellProblem(
+    problem = shell(
         scene.surface,
         [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
         boundary=scene.boundary,
@@ -532,7 +502,7 @@ def pinched_hemisphere_deflection(n: int, degree: int = 3, **method):
     stats = RunStats()
     surface = sphere_zone(R, top, n, order=2)
     rim = (R * np.cos(top) / np.sqrt(2), R * np.cos(top) / np.sqrt(2), R * np.sin(top))
-    problem = ShellProblem(
+    problem = shell(
         surface,
         [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
         boundary=[Symmetry(flat.LEFT, 1), Symmetry(flat.RIGHT, 0), Pinned(rim, (2,))],
