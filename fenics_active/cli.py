@@ -29,6 +29,13 @@ def main(argv=None) -> int:
         help="membrane discretisation of the problems that do not choose one "
         "(default: the package's, regge for elastic membranes)",
     )
+    val.add_argument(
+        "--bending",
+        default=None,
+        choices=("c0ip", "hhj"),
+        help="bending discretisation of the Hookean shell cases that do not choose one "
+        "(default c0ip; hhj: moments in the HHJ space, `fenics_active.hhj_shell`)",
+    )
     cmp = sub.add_parser(
         "compare", help="check that validation records (JSON) from different runs agree"
     )
@@ -75,7 +82,9 @@ def main(argv=None) -> int:
         if unknown:
             raise KeyError(f"--skip: unknown case(s) {unknown}")
         names = [n for n in names if n not in args.skip]
-        records = validation.run(names, args.level, log=say, membrane=args.membrane)
+        records = validation.run(
+            names, args.level, log=say, membrane=args.membrane, bending=args.bending
+        )
     except (KeyError, ValueError) as e:
         say(f"fenics-active validate: {e}")
         return 2

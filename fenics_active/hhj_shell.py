@@ -113,6 +113,7 @@ class HHJShell:
         ]
         self.W = dolfinx.fem.functionspace(self.mesh, basix.ufl.mixed_element(elements))
         self.w = dolfinx.fem.Function(self.W, name="u_s")
+        self.V = dolfinx.fem.functionspace(self.mesh, ("Lagrange", degree, (3,)))  # of `u`
         self.load_factor = dolfinx.fem.Constant(self.mesh, 0.0)
         self.state = ShellState(self.mesh, ufl.split(self.w)[0])
         self.N = meshes.reference_normal(self.mesh)
@@ -311,14 +312,14 @@ class HHJShell:
         return solvers.Continuation(self.solver, update, control=control, log=log)
 
     @property
-    def displacement(self) -> dolfinx.fem.Function:
-        """u in its own P_k space (interpolated: forms on a collapsed sub-space of the mixed
-        element are wrong on gmsh meshes in DOLFINx 0.9, `hhj.LinearHHJShell.displacement`)."""
-        V = dolfinx.fem.functionspace(self.mesh, ("Lagrange", self.degree, (3,)))
-        u = dolfinx.fem.Function(V, name="u")
+    def u(self) -> dolfinx.fem.Function:
+        """The displacement now, in its own space ``V`` (interpolated from the mixed
+        solution: forms on a collapsed sub-space of a mixed element are wrong on gmsh meshes
+        in DOLFINx 0.9, `hhj.LinearHHJShell.displacement`)."""
+        u = dolfinx.fem.Function(self.V, name="u")
         u.interpolate(self.w.sub(0))
         return u
 
     def evaluate(self, point) -> np.ndarray:
         """u at the point of the surface nearest to ``point`` (every rank gets it)."""
-        return fields.evaluate(self.displacement, point)
+        return fields.evaluate(self.u, point)

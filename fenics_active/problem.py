@@ -46,19 +46,26 @@ class Measures:
 # work-precision chart (README, "The default method"): P3 C0-IP bending with the membrane
 # strain in Regge_2. Laws without one (fluid, viscous, active only) get P2 with nothing to
 # interpolate, the degree their cases are validated at.
-_DEFAULTS = {"membrane": "regge", "degree": 3}
+_DEFAULTS = {"membrane": "regge", "degree": 3, "bending": "c0ip"}
 
 
 @contextlib.contextmanager
-def method_defaults(membrane: str | None = None, degree: int | None = None):
+def method_defaults(
+    membrane: str | None = None, degree: int | None = None, bending: str | None = None
+):
     """Inside, problems that do not choose get ``membrane`` and/or ``degree`` (where their
-    laws have an elastic membrane and, for the membrane, no reduced integration):
-    ``fenics-active validate --membrane plain`` runs every case so."""
+    laws have an elastic membrane and, for the membrane, no reduced integration), and the
+    problems built by `shell` without a ``bending`` get ``bending``:
+    ``fenics-active validate --membrane plain`` (or ``--bending hhj``) runs every case so."""
     saved = dict(_DEFAULTS)
     if membrane is not None:
         _DEFAULTS["membrane"] = membrane
     if degree is not None:
         _DEFAULTS["degree"] = degree
+    if bending is not None:
+        if bending not in ("c0ip", "hhj"):
+            raise ValueError(f"bending must be 'c0ip' or 'hhj', got {bending!r}")
+        _DEFAULTS["bending"] = bending
     try:
         yield
     finally:
@@ -70,11 +77,13 @@ def defaults() -> dict:
     return dict(_DEFAULTS)
 
 
-def shell(surface, laws, *, bending: str = "c0ip", **keywords):
+def shell(surface, laws, *, bending: str | None = None, **keywords):
     """A quasi-static shell problem by its bending discretisation: ``"c0ip"`` is
     `ShellProblem` (C0 interior penalty, every law and solver), ``"hhj"`` is
     `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law,
-    load continuation). ``keywords`` go to the chosen class."""
+    load continuation); None: the default (`method_defaults`, "c0ip"). ``keywords`` go to
+    the chosen class."""
+    bending = bending or _DEFAULTS["bending"]
     if bending == "c0ip":
         return ShellProblem(surface, laws, **keywords)
     if bending == "hhj":

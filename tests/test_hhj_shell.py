@@ -12,7 +12,8 @@ from fenics_active.boundary import Clamped
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
 from fenics_active.laws import HookeanShell
-from fenics_active.loads import SurfaceForce
+from fenics_active.loads import FollowerPressure, SurfaceForce
+from fenics_active.problem import shell
 from fenics_active.validation import elastic
 from geometries.curved import cylinder_sector
 
@@ -83,3 +84,40 @@ def test_rollup_reaches_the_exact_solution_of_its_model():
     assert sorted(tips) == [0.25, 0.5, 0.75, 1.0]
     assert max(errors) / elastic.ROLLUP["L"] < 2.5e-3
     assert stats.iterations <= 90
+
+
+def test_newton_skips_the_lifting_only_where_x_holds_the_conditions():
+    """The residual's lifting J (g − x) is left out exactly when x holds every Dirichlet
+    value (its terms would be zeros); a value x misses brings it back."""
+    shell = HHJShell(
+        sector(), [HookeanShell.koiter(E, NU, T)], [Clamped(1)], [SurfaceForce((0.0, 0.0, -1.0))]
+    )
+    solver = shell.solver
+    x = solver.b.duplicate()
+    x.set(0.0)
+    assert not solver._misses_dirichlet_values(x)
+    owned = np.concatenate([bc.dof_indices()[0][: bc.dof_indices()[1]] for bc in shell.bcs])
+    if owned.size:
+        x.array[owned[0]] = 1e-3
+    assert solver._misses_dirichlet_values(x)  # on every rank: the test is collective
+
+
+@pytest.mark.parametrize(
+    "laws, keywords, message",
+    [
+        ([HookeanShell.koiter(E, NU, T)] * 2, {}, "one HookeanShell"),
+        ([HookeanShell(E1=1.0, F1=1.0, G1=0.5)], {}, "G1"),
+        ([HookeanShell.koiter(E, NU, T)], {"degree": 1}, "degree >= 2"),
+        ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
+        ([HookeanShell.koiter(E, NU, T)], {"constraints": ()}, "does not take"),
+        ([HookeanShell.koiter(E, NU, T)], {"loads": [FollowerPressure(1.0)]}, "FollowerPressure"),
+    ],
+)
+def test_hhj_refuses_what_it_cannot_do(laws, keywords, message):
+    with pytest.raises(ValueError, match=message):
+        shell(sector(order=1), laws, bending="hhj", **keywords)
+
+
+def test_unknown_bending_method_is_refused():
+    with pytest.raises(ValueError, match="bending must be"):
+        shell(sector(order=1), [HookeanShell.koiter(E, NU, T)], bending="dkt")

@@ -118,10 +118,11 @@ def load_cases() -> dict[str, Callable]:
     return CASES
 
 
-def run(names=None, level="full", log=print, membrane=None) -> list[Record]:
+def run(names=None, level="full", log=print, membrane=None, bending=None) -> list[Record]:
     """Run the cases ``names`` (default all) at ``level``; problems that do not choose
-    their membrane discretisation use ``membrane`` (`problem.method_defaults`; None: the
-    package's default)."""
+    their membrane discretisation use ``membrane``, and those built by `problem.shell`
+    without a bending method ``bending`` (`problem.method_defaults`; None: the package's
+    defaults)."""
     from fenics_active.problem import defaults, method_defaults
 
     load_cases()
@@ -132,10 +133,13 @@ def run(names=None, level="full", log=print, membrane=None) -> list[Record]:
     if level not in LEVELS:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
     records = []
-    with method_defaults(membrane):
-        chosen = defaults()["membrane"]
+    with method_defaults(membrane, bending=bending):
+        chosen = defaults()
         for name in names:
-            log(f"== {name} ({level}, membrane {chosen} where the case does not choose)")
+            log(
+                f"== {name} ({level}, membrane {chosen['membrane']}, bending {chosen['bending']}"
+                " where the case does not choose)"
+            )
             records += CASES[name](level)
     return records
 

@@ -238,7 +238,7 @@ def slit_annular(level: str):
     (nr, nt), tol = ((16, 100), 1e-2) if level == "full" else ((6, 40), 6e-2)
     stats = RunStats()
     surface = slit_annulus(6.0, 10.0, nr, nt, order=2)
-    problem = ShellProblem(
+    problem = shell(
         surface,
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=[Clamped(flat.BOTTOM)],
