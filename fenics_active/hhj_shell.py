@@ -250,12 +250,12 @@ class HHJShell:
         S = self.W.sub(1)
         Sc, _ = S.collapse()
         bcs = [dolfinx.fem.dirichletbc(dolfinx.fem.Function(Sc), self._edge_dofs(free), S)]
-        self._moment_values = []
+        self._moment_values, self._moment_load_bcs = [], []
         for load, edges in zip(moments, loaded, strict=True):
             value = dolfinx.fem.Function(Sc)
             self._moment_values.append((value, float(load.moment) / self.D))
-            bcs.append(dolfinx.fem.dirichletbc(value, self._edge_dofs(edges), S))
-        return bcs
+            self._moment_load_bcs.append(dolfinx.fem.dirichletbc(value, self._edge_dofs(edges), S))
+        return bcs + self._moment_load_bcs
 
     def _edge_dofs(self, facets):
         S = self.W.sub(1)
@@ -299,8 +299,16 @@ class HHJShell:
 
     # solving ------------------------------------------------------------------------------
     def set_load_factor(self, lam: float) -> None:
+        """λ for the loads; the moment edges' σ_μμ = λ M is written into the unknowns at
+        once, so that the residual of the increment is that of the load alone. (Left to
+        Newton's Dirichlet rows, g − x — a curvature, not a force — dominated |R_0| of a
+        soft shell: with E scaled by 1e-12 the roll-up "converged" in 5 iterations at
+        rtol 1e-9 of the rows' 5e-2 while its force residual had fallen by a third.)"""
         self.load_factor.value = lam
         self._set_moments(lam)
+        for bc in self._moment_load_bcs:
+            bc.set(self.w.x.array)
+        self.w.x.scatter_forward()
 
     def solve(self) -> solvers.SolveReport:
         return self.solver.solve()
