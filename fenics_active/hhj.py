@@ -92,6 +92,17 @@ def regge_exact(degree: int, quadrature_degree: int, cell=basix.CellType.triangl
     )  # fmt: skip
 
 
+def measures(surface, quadrature_degree) -> SimpleNamespace:
+    """dx, dS and ds (by the surface's facet tags) with the rule of ``quadrature_degree``."""
+    md = {"quadrature_degree": quadrature_degree}
+    mesh = surface.mesh
+    return SimpleNamespace(
+        dx=ufl.dx(domain=mesh, metadata=md),
+        dS=ufl.dS(domain=mesh, metadata=md),
+        ds=ufl.ds(domain=mesh, subdomain_data=surface.facet_tags, metadata=md),
+    )
+
+
 def _node_dof(V, point) -> int:
     """The dof of the scalar sub-space ``V`` at the mesh node ``point``."""
     p = np.asarray(point, dtype=float)
@@ -161,12 +172,7 @@ class LinearHHJShell:
         return E * t / (1 - nu**2) * ((1 - nu) * e + nu * ufl.tr(e) * P)
 
     def _measures(self):
-        md = {"quadrature_degree": self.quadrature_degree}
-        return SimpleNamespace(
-            dx=ufl.dx(domain=self.mesh, metadata=md),
-            dS=ufl.dS(domain=self.mesh, metadata=md),
-            ds=ufl.ds(domain=self.mesh, subdomain_data=self.surface.facet_tags, metadata=md),
-        )
+        return measures(self.surface, self.quadrature_degree)
 
     # boundary conditions ----------------------------------------------------------------
     def _displacement_bcs(self):

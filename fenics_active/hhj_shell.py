@@ -61,7 +61,6 @@ much (4.56e-4 L); the anchor holds its long edges (u_y = 0), where it is exact.
 from __future__ import annotations
 
 import numbers
-from types import SimpleNamespace
 
 import basix
 import basix.ufl
@@ -72,6 +71,7 @@ from petsc4py import PETSc
 
 from fenics_active import fields, meshes, solvers
 from fenics_active.geometry import angle_between, edge_angle
+from fenics_active.hhj import measures
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
@@ -176,12 +176,7 @@ class HHJShell:
 
     # the functional ---------------------------------------------------------------------
     def _measures(self):
-        md = {"quadrature_degree": self.quadrature_degree}
-        return SimpleNamespace(
-            dx=ufl.dx(domain=self.mesh, metadata=md),
-            dS=ufl.dS(domain=self.mesh, metadata=md),
-            ds=ufl.ds(domain=self.mesh, subdomain_data=self.surface.facet_tags, metadata=md),
-        )
+        return measures(self.surface, self.quadrature_degree)
 
     def _lagrangian(self, plain_membrane):
         m = self._measures()

@@ -78,14 +78,17 @@ def rollup_moment(level: str):
     """E1: cantilever rolled into a circle by an end moment (Sze, Liu & Lo 2004)."""
     nx, tol = (96, 1e-3) if level == "full" else (48, 5e-3)
     tips, stats = rollup_tips(nx)
+    return _tip_records("rollup-moment", tips, rollup_exact, tol, stats)
+
+
+def _tip_records(case, tips, exact, tol, stats):
+    """Records of the tip's u_x and u_z at every m of ``tips`` against ``exact(m)``."""
     out = []
     for m, u in tips.items():
-        exact = rollup_exact(m)
+        reference = exact(m)
         for k, name in ((0, "u_x"), (2, "u_z")):
             quantity = f"tip {name} at m={m:g} (err/L)"
-            out.append(
-                record("rollup-moment", quantity, u[k], exact[k], tol, stats, scale=ROLLUP["L"])
-            )
+            out.append(record(case, quantity, u[k], reference[k], tol, stats, scale=ROLLUP["L"]))
     return out
 
 
@@ -113,15 +116,7 @@ def rollup_hhj(level: str):
     # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48)
     nx, tol = (48, 1e-4) if level == "full" else (24, 5e-4)
     tips, stats = rollup_tips(nx, 2, bending="hhj")
-    out = []
-    for m, u in tips.items():
-        exact = rollup_covariant_exact(m)
-        for k, name in ((0, "u_x"), (2, "u_z")):
-            quantity = f"tip {name} at m={m:g} (err/L)"
-            out.append(
-                record("rollup-hhj", quantity, u[k], exact[k], tol, stats, scale=ROLLUP["L"])
-            )
-    return out
+    return _tip_records("rollup-hhj", tips, rollup_covariant_exact, tol, stats)
 
 
 def _band(mesh, a, w):
