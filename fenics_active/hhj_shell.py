@@ -244,18 +244,17 @@ class HHJShell:
         free = np.setdiff1d(facets, taken).astype(np.int32)
         S = self.W.sub(1)
         Sc, _ = S.collapse()
-        bcs = [dolfinx.fem.dirichletbc(dolfinx.fem.Function(Sc), self._edge_dofs(free), S)]
+
+        def on(edges):  # the σ dofs of these boundary edges
+            return dolfinx.fem.locate_dofs_topological((S, Sc), 1, np.asarray(edges, np.int32))
+
+        bcs = [dolfinx.fem.dirichletbc(dolfinx.fem.Function(Sc), on(free), S)]
         self._moment_values, self._moment_load_bcs = [], []
         for load, edges in zip(moments, loaded, strict=True):
             value = dolfinx.fem.Function(Sc)
             self._moment_values.append((value, float(load.moment) / self.D))
-            self._moment_load_bcs.append(dolfinx.fem.dirichletbc(value, self._edge_dofs(edges), S))
+            self._moment_load_bcs.append(dolfinx.fem.dirichletbc(value, on(edges), S))
         return bcs + self._moment_load_bcs
-
-    def _edge_dofs(self, facets):
-        S = self.W.sub(1)
-        Sc, _ = S.collapse()
-        return dolfinx.fem.locate_dofs_topological((S, Sc), 1, np.asarray(facets, np.int32))
 
     def _set_moments(self, lam):
         """s = λ M/D P on the moment edges' dofs: its σ_μμ is λ M on every edge."""
