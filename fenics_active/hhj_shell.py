@@ -95,7 +95,7 @@ class HHJShell:
 
     def __init__(
         self, surface, laws, boundary=(), loads=(), degree=None, membrane=None,
-        quadrature_degree=None, prefix="hhj_", options=None,
+        quadrature_degree=None, prefix="hhj_", options=None, mixed_newton=True,
     ):  # fmt: skip
         degree = 2 if degree is None else degree
         membrane = membrane or defaults()["membrane"]  # `problem.method_defaults`
@@ -124,7 +124,7 @@ class HHJShell:
             operators.append(
                 ReggeMembrane(
                     self.state, self.W, E1, E2, self.quadrature_degree, self.bcs,
-                    unknown=self.w, degree=degree,
+                    unknown=self.w, degree=degree, mixed=mixed_newton,
                 )
             )  # fmt: skip
         self.residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)

@@ -97,6 +97,7 @@ def shell(surface, laws, *, bending: str | None = None, **keywords):
             "quadrature_degree",
             "prefix",
             "options",
+            "mixed_newton",
         }
         if unknown:
             raise ValueError(f"bending='hhj' does not take {sorted(unknown)}")
@@ -190,6 +191,7 @@ class ShellProblem:
         dt=None,
         membrane_quadrature_degree=None,
         membrane=None,
+        mixed_newton=True,
     ):
         laws = list(laws)
         if degree is None:
@@ -252,7 +254,11 @@ class ShellProblem:
         self.operators = []
         if membrane_moduli is not None:
             E1, E2 = (as_ufl(m, mesh) for m in membrane_moduli)
-            self.operators.append(ReggeMembrane(self.state, self.V, E1, E2, quadrature_degree, bcs))
+            self.operators.append(
+                ReggeMembrane(
+                    self.state, self.V, E1, E2, quadrature_degree, bcs, mixed=mixed_newton
+                )
+            )
         self._point = [p.nodal(self.V) for p in self.loads if hasattr(p, "nodal")]
         nodal = self._nodal_vector if self._point else None
         args = (prefix, options, nodal, self.operators)

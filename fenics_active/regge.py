@@ -29,6 +29,26 @@ displacement basis function φ_a (ε̂ is quadratic in u, so this is the whole s
 derivative). ε̂, ∂ε̂/∂u and ∂e/∂u at the points are compiled `dolfinx.fem.Expression`s; the
 products are numpy over the rank's own cells, added to the assembled residual and Jacobian.
 
+Mixed Newton (Magisano, Leonetti & Garcea, CMAME 313 (2017) 986): the membrane stress of
+the Jacobian's geometric term is an unknown of its own. Newton on the pair (u, s), with the
+constitutive equation Πε̂(u) = M⁻¹ s written at the interpolation points, eliminates s and
+leaves, in every iteration,
+
+    (Bᵀ M B + G(ŝ)) Δu = −r(u_k),   ŝ = M ê,   ê = e(u_{k−1}) + B(u_{k−1}) (u_k − u_{k−1}),
+
+with G(ŝ) the geometric term above at the dual stresses of ŝ: the residual is the one above,
+so the solution and the convergence test are those of the displacement formulation; only
+the path differs. The standard Jacobian takes ŝ = M e(u_k), in which the quadratic part of
+ε̂ along a rotating step counts as stretch: a step that turns a cell by φ "stretches" it by
+φ²/2 and its membrane stiffness (∝ t, against bending ∝ t³) throws the next iterate back
+(measured, with the same steps: end-shear 31 → 17 SNES iterations; slit-annular, 16 × 100,
+diverged at Δλ = 0.1 and took 23 at 0.05; mixed: 6 at 0.1). ê is e itself at the first
+Jacobian of a solve that starts where nothing converged before; after a converged solve
+the linearisation at its state carries over into the next (`end_solve`), so a predictor's
+step counts as a Newton step from it. Outside a solve (stability, adjoints, finite-
+difference tests) the Jacobian is the exact derivative. ``mixed=False`` keeps the standard
+iteration.
+
 The cell moments are taken with a rule exact for ε̂ (`hhj.regge_exact`): basix's own rule is
 exact only on affine cells, and with it P2 locks again on curved cells (measured for the linear
 HHJ shell). The edge moments use basix's k Gauss points: exact for the linearised strain on
@@ -66,10 +86,13 @@ class ReggeMembrane:
     are left to the assembler); ``quadrature_degree``: the rule of the mass matrices.
     With a mixed space ``V`` (displacement first, e.g. `hhj_shell.HHJShell`), ``unknown`` is
     its Function, of which ``state.u`` is the first sub-function, and ``degree`` the
-    displacement degree.
+    displacement degree. ``mixed``: the mixed Newton iteration (module docstring); False:
+    the standard one.
     """
 
-    def __init__(self, state, V, E1, E2, quadrature_degree, bcs=(), unknown=None, degree=None):
+    def __init__(
+        self, state, V, E1, E2, quadrature_degree, bcs=(), unknown=None, degree=None, mixed=True
+    ):
         mesh = state.mesh
         if mesh.basix_cell() != basix.CellType.triangle:
             raise ValueError("membrane='regge' needs a triangle mesh (Regge elements on triangles)")
@@ -77,6 +100,9 @@ class ReggeMembrane:
         if k < 2:
             raise ValueError(f"membrane='regge' needs displacements of degree >= 2, got {k}")
         self.state, self.mesh = state, mesh
+        self.mixed = bool(mixed)
+        self.suspended = False  # by `solvers.NewtonSolver` for a standard attempt
+        self._tracking, self._last, self._anchor = False, None, None
         # cell moments against P_{k-2} of the strain, a polynomial of degree 2 max(k, g) - 2
         self.element = regge_exact(k - 1, (k - 2) + 2 * (max(k, g) - 1))
         points = self.element.points
@@ -87,6 +113,7 @@ class ReggeMembrane:
         E = ufl.Jacobian(mesh)
         self.strain = self._expression(strain, points)
         w = state.u if unknown is None else unknown
+        self.unknown = w
         self.dstrain = self._expression(ufl.derivative(strain, w, dw), points)
         self.dbasis = self._expression(ufl.grad(du) * E, points)
         self._mass_setup(state, E1, E2, quadrature_degree)
@@ -160,11 +187,41 @@ class ReggeMembrane:
         r = np.einsum("cid,ci->cd", self._derivative(), stress)
         np.add.at(local, self.dofs.ravel(), r.ravel())
 
+    def begin_solve(self) -> None:
+        """Start a Newton solve: the mixed stress follows the iterates from the last
+        converged state (`end_solve`), or from the first iterate."""
+        self._tracking, self._last = True, self._anchor
+
+    def end_solve(self, converged: bool) -> None:
+        """End a solve: a converged state anchors the next solve's first step; outside
+        solves `add_jacobian` is the exact derivative."""
+        if converged and self.mixed:
+            e, B = self.coefficients(), self._derivative()
+            self._anchor = (self.unknown.x.array[self.dofs], e, B, e)
+        self._tracking, self._last = False, None
+
+    def _mixed_coefficients(self, e, B):
+        """ê of the mixed Newton step (module docstring): the strain linearised at the
+        previous Jacobian's point, e(u_k) + B(u_k)(u − u_k) (the same ê again at the same
+        point); e itself at a solve's first Jacobian without an anchor, and outside solves."""
+        if not (self._tracking and self.mixed) or self.suspended:
+            return e
+        values = self.unknown.x.array[self.dofs]
+        last, self._last = self._last, None
+        if last is None:
+            hat = e
+        elif np.array_equal(values, last[0]):
+            hat = last[3]
+        else:
+            hat = last[1] + np.einsum("cid,cd->ci", last[2], values - last[0])
+        self._last = (values, e, B, hat)
+        return hat
+
     def add_jacobian(self, A: PETSc.Mat) -> None:
         """Add K_T into ``A`` (after the assembler; Dirichlet rows and columns untouched)."""
         M, e, B = self.mass(), self.coefficients(), self._derivative()
         K = np.einsum("cid,cij,cjf->cdf", B, M, B, optimize=True)
-        stress = np.einsum("cij,cj->ci", M, e)
+        stress = np.einsum("cij,cj->ci", M, self._mixed_coefficients(e, B))
         n = self.dofs.shape[0]
         dual = (stress @ self.element.interpolation_matrix).reshape(n, 2, 2, self.npts)
         dual = (dual + dual.transpose(0, 2, 1, 3)) / 2

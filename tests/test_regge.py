@@ -77,6 +77,37 @@ def test_jacobian_matches_finite_differences_on_a_curved_mesh(ring):
     assert _jacobian_check(problem) < 1e-6
 
 
+def test_mixed_stress_is_the_strain_linearised_at_the_last_iterate(ring):
+    """Inside a solve the Jacobian's membrane stress comes from ê = e(u₀) + B(u₀) δ at
+    u₀ + δ (mixed Newton, `regge`): against the central difference (e(u₀ + δ) − e(u₀ − δ))/2
+    + e(u₀), exact for the quadratic ε̂; the same ê again at the same point; the exact e
+    outside solves."""
+    problem, _ = ring
+    _deform(problem)
+    op = problem.operators[0]
+    op._anchor = None  # no converged state before this solve
+    op.begin_solve()
+    e0, base = op.coefficients(), problem.u.x.array.copy()
+    assert np.array_equal(op._mixed_coefficients(e0, op._derivative()), e0)
+    delta = np.random.default_rng(3).standard_normal(base.size) * 1e-2
+    for bc in problem.bcs:
+        bc.set(delta, alpha=0.0)
+    shifted = []
+    for sign in (1, -1):
+        problem.u.x.array[:] = base + sign * delta
+        shifted.append(op.coefficients())
+    problem.u.x.array[:] = base + delta
+    e1, B1 = shifted[0], op._derivative()
+    hat = op._mixed_coefficients(e1, B1)
+    expected = (shifted[0] - shifted[1]) / 2 + e0
+    assert np.abs(hat - expected).max() <= 1e-10 * np.abs(expected).max()
+    assert np.abs(hat - e1).max() > 1e-3 * np.abs(e1).max()  # the quadratic part is gone
+    assert np.array_equal(op._mixed_coefficients(e1, B1), hat)
+    op.end_solve(False)
+    assert np.array_equal(op._mixed_coefficients(e1, B1), e1)
+    problem.u.x.array[:] = base
+
+
 def test_thin_ring_is_not_locked(ring):
     """R/t = 10⁴ on 16 P2 cells: the Regge membrane finds the crown deflection within 0.5 %
     (measured 3.9e-3, h² with 1.4e-2 on 8 and 9.5e-4 on 32 cells), where the plain membrane

@@ -28,7 +28,12 @@ def test_rollup_on_24_cells_closes_the_circle_with_a_quadratic_tail(comm):
     coupled the roll-up to twisting); on the mirror-symmetric mesh it rolls up to m = 1."""
     L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
     M_max = 2 * np.pi * (E * t**3 / 12) / L
-    problem = elastic._cantilever(L, b, t, E, 24, LineMoment(flat.RIGHT, -M_max))
+    # the standard Newton iteration: the mixed one (`regge`) converges in steps of 1/16 of
+    # the C0-IP roll-up (6 iterations each) but grows from m ≈ 0.25 on in steps of 1/8
+    # and 1/4, where it is abandoned for the standard one (96 iterations in 4 steps)
+    problem = elastic._cantilever(
+        L, b, t, E, 24, LineMoment(flat.RIGHT, -M_max), mixed_newton=False
+    )
     # four load steps, as NGSolve's HHJ needs for the same roll-up (79 Newton iterations)
     control = solvers.StepControl(initial=0.25, maximum=0.25, predictor=False)
     history = problem.continuation(control=control).run([1.0])
@@ -40,6 +45,16 @@ def test_rollup_on_24_cells_closes_the_circle_with_a_quadratic_tail(comm):
     # 24 P2 cells: 3.8e-2 L from the closed circle (96 cells: 6.6e-4 L, validation)
     assert np.abs(tip - elastic.rollup_exact(1.0)).max() / L < 5e-2
     assert abs(tip[1]) < 1e-8 * L  # it stayed in its plane
+
+
+def test_mixed_newton_reaches_the_same_end_shear_in_fewer_iterations():
+    """N1 on 16 P2 cells with the Regge membrane: the mixed Newton iteration (`regge`) takes
+    17 SNES iterations in the same three steps where the standard one takes 31, to the same
+    tip (measured 1e-14 apart): the residual, and so the solution, is the same."""
+    (ux, uz), mixed = elastic.end_shear_tip(16)
+    (ux0, uz0), standard = elastic.end_shear_tip(16, mixed_newton=False)
+    assert mixed.iterations <= 20 and standard.iterations >= 28
+    assert abs(ux - ux0) < 1e-10 and abs(uz - uz0) < 1e-10
 
 
 def test_user_options_reach_the_solver_and_the_command_line_wins(monkeypatch):
@@ -89,6 +104,30 @@ def test_a_solve_that_does_not_move_says_so(comm):
     problem.set_load_factor(1.0)
     report = problem.solve()
     assert report.converged and report.moved and report.iterations >= 1
+
+
+def test_an_abandoned_mixed_attempt_is_retried_and_counted(comm):
+    """One step to a load whose linear response is 16 plate lengths: the mixed Newton
+    iterate of the Regge membrane explodes (4.6e2 → 1.4e13), the attempt is abandoned after
+    its second iteration, and the standard iteration from the same state finds the standard
+    iteration's solution; the report counts and names both attempts."""
+    solutions, reports = [], []
+    for mixed in (True, False):
+        problem = ShellProblem(
+            flat.rectangle(2.0, 1.0, 2, 1, comm=comm),
+            [HookeanShell.koiter(1.0, 0.0, 0.1)],
+            [Clamped(flat.LEFT)],
+            [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))],
+            mixed_newton=mixed,
+        )
+        problem.set_load_factor(1.0)
+        reports.append(problem.solve())
+        solutions.append(problem.evaluate((2.0, 0.5, 0.0)))
+    mixed, standard = reports
+    assert mixed.converged and standard.converged and standard.abandoned == 0
+    assert mixed.abandoned == 2 and mixed.iterations == standard.iterations + 2
+    assert "abandoned mixed attempt" in mixed.line()
+    assert np.abs(solutions[0] - solutions[1]).max() < 1e-10
 
 
 def test_thin_ring_is_solved_not_stopped_at_zero(comm):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from typing import Protocol
 
 import numpy as np
 import ufl
@@ -13,6 +14,26 @@ from fenics_active.solvers.options import DEFAULT_OPTIONS, apply_options
 from fenics_active.solvers.report import SolveReport
 
 _NEWTON_TYPES = ("newtonls", "newtontr")  # whose small steps mean convergence
+# a mixed Newton attempt whose |R| grows past this factor × max(|R_0|, |R_1|) is abandoned
+# for the standard iteration. Measured: no converging attempt went above 1 × (roll-up,
+# end-shear, slit-annular); where a first step lands far outside the linear range (16
+# lengths on a 2 × 1 plate) the mixed iterate went from 4.6e2 to 1.4e13 in one step
+MIXED_GROWTH = 10.0
+
+
+class CellOperator(Protocol):
+    """A term of the residual that is not a UFL form (`regge.ReggeMembrane`)."""
+
+    mixed: bool  # its Jacobian follows the iterates inside a solve (mixed Newton)
+    suspended: bool  # the mixed iteration switched off for the present attempt
+
+    def add_residual(self, local: np.ndarray) -> None: ...
+
+    def add_jacobian(self, A: PETSc.Mat) -> None: ...
+
+    def begin_solve(self) -> None: ...
+
+    def end_solve(self, converged: bool) -> None: ...
 
 
 class NewtonSolver:
@@ -24,7 +45,10 @@ class NewtonSolver:
     ``operators`` add terms that are not UFL forms: objects with ``add_residual(local)``
     (into the owned and ghost entries, before the reverse scatter) and ``add_jacobian(A)``
     (after the assembler, leaving Dirichlet rows and columns alone), e.g.
-    `regge.ReggeMembrane`.
+    `regge.ReggeMembrane` (`CellOperator`). Where an operator iterates mixed (its
+    Jacobian's stress an unknown of its own, `regge`), an attempt whose residual grows by
+    `MIXED_GROWTH` is abandoned and the solve starts again from the same state with the
+    standard iteration; the report counts both attempts' iterations (``abandoned``).
     """
 
     def __init__(
@@ -54,6 +78,7 @@ class NewtonSolver:
     def _watch_residuals(self):
         self._history = []
         self.scale = None  # |R| that rtol refers to (None: |R_0|); see `Continuation`
+        self._guard = False  # abandon a growing mixed attempt (`solve`)
         self.snes.setMonitor(lambda snes, it, fnorm: self._history.append(float(fnorm)))
         self.snes.setConvergenceTest(self._converged)
 
@@ -66,8 +91,12 @@ class NewtonSolver:
         reason = PETSc.SNES.ConvergedReason
         if it == 0:
             self._r0 = fnorm
+        if it == 1:
+            self._r1 = fnorm
         if not np.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
+        if self._guard and it >= 2 and fnorm > MIXED_GROWTH * max(self._r0, self._r1):
+            return reason.DIVERGED_DTOL
         if fnorm < atol:
             return reason.CONVERGED_FNORM_ABS
         if it > 0 and fnorm <= rtol * (self.scale or self._r0):
@@ -152,22 +181,48 @@ class NewtonSolver:
         """u (and any multipliers) from the SNES vector."""
         self._update(x)
 
+    def _attempt(self, x) -> int:
+        """One SNES solve from x (the operators told where it starts and ends): its reason."""
+        self._history.clear()
+        for op in self.operators:
+            op.begin_solve()
+        try:
+            self.snes.solve(None, x)
+        finally:
+            reason = self.snes.getConvergedReason()
+            for op in self.operators:
+                op.end_solve(reason > 0)
+        return reason
+
     def solve(self) -> SolveReport:
         t0 = time.perf_counter()
-        self._history.clear()
         x = self._unknowns()
-        self.snes.solve(None, x)
+        mixed = [op for op in self.operators if op.mixed]
+        start = x.copy() if mixed else None
+        self._guard = bool(mixed)
+        reason, abandoned = self._attempt(x), 0
+        if reason <= 0 and mixed:
+            abandoned = self.snes.getIterationNumber()
+            start.copy(x)
+            self._guard = False
+            for op in mixed:
+                op.suspended = True
+            try:
+                reason = self._attempt(x)
+            finally:
+                for op in mixed:
+                    op.suspended = False
         self._take(x)
-        reason = self.snes.getConvergedReason()
         iterations = self.snes.getIterationNumber()
         return SolveReport(
             converged=reason > 0,
-            iterations=iterations,
+            iterations=iterations + abandoned,
             residual=self.snes.getFunctionNorm(),
             wall_s=time.perf_counter() - t0,
             dofs=self.dofs,
             ranks=self.ranks,
             reason=reason,
             history=tuple(self._history),
-            moved=iterations > 0,
+            moved=iterations + abandoned > 0,
+            abandoned=abandoned,
         )

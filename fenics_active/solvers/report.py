@@ -19,12 +19,15 @@ class SolveReport:
     reason: int
     history: tuple = ()  # |R_0|, |R_1|, ... of the SNES iterations
     moved: bool = True  # False: the initial state was already a solution, no step taken
+    abandoned: int = 0  # iterations of a mixed Newton attempt given up (`NewtonSolver`)
 
     def line(self) -> str:
         state = "converged" if self.converged else f"DIVERGED ({reason_name(self.reason)})"
         if not self.moved:
             state = "did not move: no Newton step (the initial residual is exactly zero)"
         start = f" from |R0| = {self.history[0]:.2e}" if self.history else ""
+        if self.abandoned:
+            start += f" ({self.abandoned} of the iterations in an abandoned mixed attempt)"
         return (
             f"{state} in {self.iterations} SNES iterations, |R| = {self.residual:.3e}{start}, "
             f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"

@@ -46,21 +46,25 @@ def _cantilever(L, b, t, E, nx, load, degree=2, **method):
 ROLLUP = {"L": 12.0, "b": 1.0, "t": 0.1, "E": 1.2e6}
 
 
-def rollup_tips(nx: int, degree: int = 2, **method):
-    """E1 on an nx × 2 strip: {m: tip displacement} at m = 1/4 ... 1, and the run's stats."""
+def rollup_tips(nx: int, degree: int = 2, steps: int = 4, **method):
+    """E1 on an nx × 2 strip: {m: tip displacement} at m = 1/4 ... 1 in ``steps`` equal load
+    steps (a multiple of 4), and the run's stats."""
     L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
     M_max = 2 * np.pi * (E * t**3 / 12) / L
     stats = RunStats()
     # the moment about -y curls the strip upwards (u_z > 0), as in the reference solution
     problem = _cantilever(L, b, t, E, nx, LineMoment(flat.RIGHT, -M_max), degree, **method)
     tips = {}
-    # four load steps from the last converged state: a secant predictor moves material
-    # along chords and stretches the membrane (12 instead of 11 iterations per step), and
-    # small steps cost more in all (Δm = 0.125: 96 iterations; 0.25: 84, 96 cells)
+    # load steps from the last converged state: a secant predictor moves material along
+    # chords and stretches the membrane (12 instead of 11 iterations per step), and with
+    # the standard Newton iteration small steps cost more in all (Δm = 0.125: 96
+    # iterations; 0.25: 84, 96 cells)
     _solve(
         problem,
         [0.25, 0.5, 0.75, 1.0],
-        solvers.StepControl(initial=0.25, maximum=0.25, predictor=False, easy_iterations=25),
+        solvers.StepControl(
+            initial=1 / steps, maximum=1 / steps, predictor=False, easy_iterations=25
+        ),
         stats,
         on_target=lambda m, _: tips.__setitem__(m, problem.evaluate((L, b / 2, 0.0))),
     )
@@ -113,9 +117,12 @@ def rollup_hhj(level: str):
     """E1 by the nonlinear HHJ shell (Regge membrane, P2), against the exact uniform state of
     its own model (`rollup_covariant_exact`, 4.572e-4 L from E1's inextensible circle at
     m = 1)."""
-    # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48)
+    # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48).
+    # With the mixed Newton iteration of the Regge membrane 8 steps of Δm = 1/8 cost 62 SNES
+    # iterations on 48 cells and 55 on 24, and 4 steps of 1/4 diverge twice (84 iterations
+    # with the standard iteration, 21 in every step of 1/4)
     nx, tol = (48, 1e-4) if level == "full" else (24, 5e-4)
-    tips, stats = rollup_tips(nx, 2, bending="hhj")
+    tips, stats = rollup_tips(nx, 2, steps=8, bending="hhj")
     return _tip_records("rollup-hhj", tips, rollup_covariant_exact, tol, stats)
 
 
