@@ -69,13 +69,14 @@ add_test(NAME validate-plain
 
 # the Hookean cases again with the HHJ bending method (hhj_shell). Left out, because HHJ
 # fails them (README): pinched-cylinder (1.37 % at 16 x 16 P3 against its 1 %: HHJ converges
-# from above under point loads), slit-annular at its full 16 x 100 (Newton diverges in the
-# first load step; the coarse 6 x 40 passes) and thin-ring (at R/t = 10 the covariant
-# bending measure is 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on)
+# from above under point loads) and thin-ring (at R/t = 10 the covariant bending measure is
+# 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on). slit-annular at
+# its full 16 x 100 is in since the mixed Newton iteration (standard Newton diverged in its
+# first load step)
 add_test(NAME validate-hhj
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  --bending hhj
-                 rollup-moment end-shear scordelis-lo pinched-hemisphere
+                 rollup-moment end-shear slit-annular scordelis-lo pinched-hemisphere
                  --json ${CMAKE_BINARY_DIR}/validation-hhj.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
