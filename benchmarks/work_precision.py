@@ -6,11 +6,14 @@ For every problem, code, method, degree and mesh of the plan: the error of the b
 quantity against its exact or published value, the solve wall time and the dofs.
 
 * rollup (E1): strip 12 × 1 rolled into a circle by an end moment, 4 load steps to m = 1
-  (NGSolve orders 3 and 4: 8, its Newton method diverges in the first of 4); error
+  (NGSolve orders 3 and 4: 8, its Newton method diverges in the first of 4; fenics_active's
+  HHJ shell: 8, where its mixed Newton iteration converges without abandoning); error
   max(|Δu_x|, |Δu_z|)/L of the tip at m = 1 against the exact circle.
 * scordelis-lo (L1, linear): −u_z at the mid free edge against 0.3024.
 * pinched-cylinder (linear, R/t = 100): deflection under the load against 1.8248e-5.
 * end-shear (N1): tip −u_x, u_z against 3.286, 6.698 (the larger relative error).
+* slit-annular (N2): u_z at R = 6 and 10 on the loaded lip against 13.891, 17.528 (the larger
+  relative error); mesh n: cells around the annulus, `slit_rings(n)` across it.
 
 Solve time excludes JIT and setup: for fenics_active the sum of the SNES solve times
 (SolveReport.wall_s) over the continuation, after one unrecorded warm-up run of each
@@ -58,7 +61,7 @@ ANCHOR = HERE / "anchors" / "ngsolve_shells.py"
 VENV = pathlib.Path(
     os.environ.get("NGSOLVE_VENV", pathlib.Path.home() / ".cache/fenics_active/ngsolve-venv")
 )
-PROBLEMS = ("rollup", "scordelis-lo", "pinched-cylinder", "end-shear")
+PROBLEMS = ("rollup", "scordelis-lo", "pinched-cylinder", "end-shear", "slit-annular")
 
 # {problem: {degree: meshes}}; new P3/P4 forms of fenics_active compile once (~5 min each)
 FENICS_PLAN = {
@@ -66,12 +69,15 @@ FENICS_PLAN = {
     "scordelis-lo": {2: (8, 16, 24), 3: (8, 16)},
     "pinched-cylinder": {2: (16, 32), 3: (8, 16, 24)},
     "end-shear": {2: (16, 32)},
+    "slit-annular": {2: (40, 60, 100)},
 }
 NGSOLVE_PLAN = {
     "rollup": {2: (4, 8, 16, 32), 3: (4, 8, 16), 4: (4, 8)},
     "scordelis-lo": {2: (8, 16, 24), 3: (4, 8, 16)},
     "pinched-cylinder": {2: (8, 16, 24), 3: (8, 16, 24)},
     "end-shear": {2: (8, 16)},
+    # 20 damped load steps (the authors' notebook); 40 around diverges at some step
+    "slit-annular": {2: (10, 20, 40)},
 }
 # fenics_active methods: keywords of ShellProblem, and the plan of each (default FENICS_PLAN)
 FENICS_METHODS = {
@@ -84,14 +90,19 @@ METHOD_PLANS = {
         "scordelis-lo": {2: (8, 16, 24), 3: (4, 8, 16)},
         "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16, 24)},
         "rollup": {2: (24, 48, 96)},
+        "slit-annular": {2: (40, 60, 100)},
     },
     "hhj": {
         "rollup": {2: (12, 24, 48), 3: (8, 16)},
         "scordelis-lo": {2: (4, 8, 16), 3: (4, 8)},
         "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16)},
         "end-shear": {2: (8, 16, 32)},
+        "slit-annular": {2: (40, 60, 100)},
     },
 }
+# load steps of the roll-up (default 4): the mixed Newton iteration of the HHJ shell takes
+# 8 steps of 1/8 in 55-62 SNES iterations, where 4 of 1/4 abandon it in every step (103)
+ROLLUP_STEPS = {"hhj": 8}
 QUICK_FENICS = {"rollup": {2: (24, 48)}, "scordelis-lo": {2: (8, 16)}}
 QUICK_NGSOLVE = {"rollup": {2: (8, 16)}, "scordelis-lo": {2: (8, 16)}}
 # orders 3 and 4 diverge in the first of 4 roll-up steps (so does the authors' notebook)
@@ -121,7 +132,7 @@ def fenics_case(problem, n, degree, method="c0ip"):
     """(value, error, stats, load steps) of one fenics_active run (steps: accepted ones)."""
     kw = FENICS_METHODS[method]
     if problem == "rollup":
-        tips, stats = elastic.rollup_tips(n, degree, **kw)
+        tips, stats = elastic.rollup_tips(n, degree, ROLLUP_STEPS.get(method, 4), **kw)
         exact = elastic.rollup_exact(1.0)
         u = tips[1.0]
         err = max(abs(u[0] - exact[0]), abs(u[2] - exact[2])) / elastic.ROLLUP["L"]
@@ -137,7 +148,16 @@ def fenics_case(problem, n, degree, method="c0ip"):
         value, stats = elastic.end_shear_tip(n, degree, **kw)
         err = max(abs(value[0] - 3.286) / 3.286, abs(value[1] - 6.698) / 6.698)
         return [float(v) for v in value], err, stats, stats.steps
+    if problem == "slit-annular":
+        value, stats = elastic.slit_lips(slit_rings(n), n, degree, **kw)
+        err = max(abs(v - r) / r for v, r in zip(value, elastic.SLIT_LIPS, strict=True))
+        return [float(v) for v in value], err, stats, stats.steps
     raise KeyError(problem)
+
+
+def slit_rings(n: int) -> int:
+    """Cells across the slit annulus for n around it (the validation's 16 × 100, 6 × 40)."""
+    return max(2, round(0.16 * n))
 
 
 def run_fenics(plan, say, methods):

@@ -187,12 +187,13 @@ def _edge_indicator(mesh, regex):
     return g
 
 
-def newton(a, gf, f=None, rtol=1e-10, atol=1e-5, maxit=60, steps=None):
+def newton(a, gf, f=None, rtol=1e-10, atol=1e-5, maxit=60, steps=None, damp=None):
     """Newton's method on a condensed BilinearForm (residual a(gf) − f). Stops when the
     energy norm √|δ·r| of the increment is below ``atol`` (the published runs' 1e-5; the
     round-off floor of this norm is ~1e-7 on the roll-up) or ``rtol`` times the largest one.
     The factorisation's symbolic phase is reused across iterations. Returns iterations;
-    appends the wall time of each iteration to the list ``steps`` if given."""
+    appends the wall time of each iteration to the list ``steps`` if given. ``damp``: the
+    k-th increment is scaled by min(damp k, 1) (NGSolve's ``dampfactor``)."""
     fes = a.space
     r, w = gf.vec.CreateVector(), gf.vec.CreateVector()
     free = fes.FreeDofs(True)
@@ -214,8 +215,8 @@ def newton(a, gf, f=None, rtol=1e-10, atol=1e-5, maxit=60, steps=None):
         w.data = inverse * r
         w.data += a.harmonic_extension * w
         w.data += a.inner_solve * r
-        gf.vec.data -= w
         err = math.sqrt(abs(ngs.InnerProduct(w, r)))
+        gf.vec.data -= (1.0 if damp is None else min(damp * it, 1.0)) * w
         if steps is not None:
             steps.append(time.perf_counter() - t0)
         first = max(first or 0.0, err)
@@ -238,19 +239,21 @@ def global_dofs(fes):
 STRIP = ({0: "left", 1: "left|top|bottom", 2: "left"}, "left|top|bottom")
 
 
-def load_steps(a, fes, mesh, averaged, level, steps):
+def load_steps(
+    a, fes, mesh, averaged, level, steps, clamped="left", symmetric="top|bottom", damp=None
+):
     """Walk ``level`` to 1 in ``steps`` equal steps from the reference state, updating the
-    averaged edge normals before each (clamped: "left"; symmetry edges: "top|bottom"):
-    (solution, Newton iterations in all, wall time of the steps). The tangent is assembled
-    once before the clock starts (coefficient trees, sparsity)."""
+    averaged edge normals before each (edges by regex: ``clamped``, ``symmetric``; the
+    strips' by default): (solution, Newton iterations in all, wall time of the steps). The
+    tangent is assembled once before the clock starts (coefficient trees, sparsity)."""
     gf = ngs.GridFunction(fes)
     a.AssembleLinearization(gf.vec)
     t0 = time.perf_counter()
     its = 0
     for i in range(1, steps + 1):
         level.Set(i / steps)
-        update_edge_normals(mesh, averaged, gf.components[0], "left", "top|bottom")
-        its += newton(a, gf)
+        update_edge_normals(mesh, averaged, gf.components[0], clamped, symmetric)
+        its += newton(a, gf, damp=damp)
     return gf, its, time.perf_counter() - t0
 
 
@@ -305,6 +308,41 @@ def end_shear(order, n, regge=True, steps=8):
     value, reference = [-tip[0], tip[2]], [3.286, 6.698]
     error = max(abs(v - r) / r for v, r in zip(value, reference, strict=True))
     return _result("end-shear", order, n, fes, its, steps, wall, value, reference, error, regge)
+
+
+SLIT_GAP = 1e-4  # rad: the slit's lips apart, so that the mesh does not join them
+
+
+def slit_annular(order, n, regge=True, steps=20):
+    """N2: annulus R = 6 … 10 slit along one radius (round(0.16 n) × n quads, as
+    work_precision.slit_rings), t = 0.03, E = 2.1e7, ν = 0, clamped on one lip (θ = 0), a
+    line force 0.8 along z on the other (θ = 2π − `SLIT_GAP`) in ``steps`` equal steps;
+    reference u_z there at R = 6 and 10: 13.891, 17.528 (Sze et al. 2004). Error: the larger
+    relative error of the two. Newton's increments are damped as in the authors' notebook
+    (min(k/3, 1) in iteration k; undamped, 10 steps diverge in the first)."""
+    t, E, q = 0.03, 2.1e7, 0.8
+    end = 2 * math.pi - SLIT_GAP
+
+    def mapping(s, r):
+        radius, angle = 6.0 + 4.0 * s, end * r
+        return (radius * math.cos(angle), radius * math.sin(angle), 0.0)
+
+    mesh = surface_mesh(mapping, max(2, round(0.16 * n)), n, order)
+    fixed = {0: "bottom", 1: "bottom", 2: "bottom"}
+    fes = spaces(mesh, order, fixed, "bottom")
+    averaged, averaged0 = edge_normals(mesh, order)
+    a, (u, _, _), _ = lagrangian(fes, mesh, order, t, E, 0.0, averaged, averaged0, regge)
+    level = ngs.Parameter(0.0)
+    a += ngs.Variation(-level * q * u[2] * ngs.ds(definedon=mesh.BBoundaries("top")))
+    gf, its, wall = load_steps(a, fes, mesh, averaged, level, steps, "bottom", "", 1 / 3)
+    inside = end - 1e-7  # on the loaded lip's side of the slit
+    value = [
+        gf.components[0](mesh(r * math.cos(inside), r * math.sin(inside), 0.0, BND))[2]
+        for r in (6.0, 10.0)
+    ]
+    reference = [13.891, 17.528]
+    error = max(abs(v - r) / r for v, r in zip(value, reference, strict=True))
+    return _result("slit-annular", order, n, fes, its, steps, wall, value, reference, error, regge)
 
 
 LINEAR_SCALE = 1e-5
@@ -407,6 +445,7 @@ def _result(problem, order, n, fes, its, steps, wall, value, reference, error, r
 PROBLEMS = {
     "rollup": rollup,
     "end-shear": end_shear,
+    "slit-annular": slit_annular,
     "scordelis-lo": scordelis_lo,
     "pinched-cylinder": pinched_cylinder,
 }

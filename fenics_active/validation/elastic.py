@@ -233,30 +233,38 @@ def end_shear(level: str):
     ]
 
 
-@register("slit-annular")
-def slit_annular(level: str):
-    """N2: slit annular plate lifted by a line force on one lip of the slit (Sze et al. 2004)."""
+SLIT_LIPS = (13.891, 17.528)  # u_z at R = 6 and 10 on the loaded lip at P_max (Sze et al.)
+
+
+def slit_lips(nr: int, nt: int, degree: int = 2, **method):
+    """N2 on nr × nt cells: ((u_z at R = 6, at R = 10) on the loaded lip at P_max, stats)."""
     t, E, q = 0.03, 2.1e7, 0.8
-    (nr, nt), tol = ((16, 100), 1e-2) if level == "full" else ((6, 40), 6e-2)
     stats = RunStats()
-    surface = slit_annulus(6.0, 10.0, nr, nt, order=2)
     problem = shell(
-        surface,
+        slit_annulus(6.0, 10.0, nr, nt, order=2),
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=[Clamped(flat.BOTTOM)],
         loads=[LineForce(flat.TOP, (0.0, 0.0, q))],
-        degree=2,
-        quadrature_degree=QUADRATURE,
+        degree=degree,
+        quadrature_degree=2 * degree,
+        **method,
     )
     # large steps from the last converged state: 8 steps, 110 SNES iterations at 16 × 100
-    # (with the secant predictor and steps ≤ 0.2: 190)
+    # with the standard Newton iteration (with the secant predictor and steps ≤ 0.2: 190)
     control = solvers.StepControl(initial=0.1, maximum=0.5, easy_iterations=12, predictor=False)
     _solve(problem, [1.0], control, stats)
-    stats.stop()
     lip = _lip_displacement(problem)
+    return (lip(6.0), lip(10.0)), stats.stop()
+
+
+@register("slit-annular")
+def slit_annular(level: str):
+    """N2: slit annular plate lifted by a line force on one lip of the slit (Sze et al. 2004)."""
+    (nr, nt), tol = ((16, 100), 1e-2) if level == "full" else ((6, 40), 6e-2)
+    (inner, outer), stats = slit_lips(nr, nt)
     return [
-        record("slit-annular", "u_z at R=6 on the loaded lip", lip(6.0), 13.891, tol, stats),
-        record("slit-annular", "u_z at R=10 on the loaded lip", lip(10.0), 17.528, tol, stats),
+        record("slit-annular", "u_z at R=6 on the loaded lip", inner, SLIT_LIPS[0], tol, stats),
+        record("slit-annular", "u_z at R=10 on the loaded lip", outer, SLIT_LIPS[1], tol, stats),
     ]
 
 
