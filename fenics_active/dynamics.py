@@ -182,6 +182,7 @@ class Flow:
         self.dt.value = self._dt0
         self.x.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
+        self.problem.solver.anchor(False)
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
         self._force = 0.0
         self._update_cell_sizes()
@@ -219,6 +220,7 @@ class Flow:
         self.time, self.steps = float(numbers["time"]), int(numbers["steps"])
         self.dt.value = float(numbers["dt"])
         self._force, self._calm = float(numbers["force"]), int(numbers["calm"])
+        self.problem.solver.anchor(False)
         self._update_cell_sizes()
 
     def _update_cell_sizes(self) -> None:
@@ -278,6 +280,7 @@ class Flow:
         if self.chemistry is not None:
             self.chemistry.advance(log)
         self.x.x.array[:] += self.u.x.array
+        solver.anchor(False)  # the reference moved: no linearisation carries over
         if self.smoothing is not None:
             if self.chemistry is not None:
                 self._x_lagrangian.x.array[:] = self.x.x.array

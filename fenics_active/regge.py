@@ -195,10 +195,17 @@ class ReggeMembrane:
     def end_solve(self, converged: bool) -> None:
         """End a solve: a converged state anchors the next solve's first step; outside
         solves `add_jacobian` is the exact derivative."""
-        if converged and self.mixed:
+        if converged:
+            self.anchor(True)
+        self._tracking, self._last = False, None
+
+    def anchor(self, here: bool) -> None:
+        """Anchor the next solve's first mixed step at the present, converged state (a
+        continuation's restart), or drop the anchor (``here=False``: the reference moved)."""
+        self._anchor = None
+        if here and self.mixed:
             e, B = self.coefficients(), self._derivative()
             self._anchor = (self.unknown.x.array[self.dofs], e, B, e)
-        self._tracking, self._last = False, None
 
     def _mixed_coefficients(self, e, B):
         """ê of the mixed Newton step (module docstring): the strain linearised at the

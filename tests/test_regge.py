@@ -108,6 +108,32 @@ def test_mixed_stress_is_the_strain_linearised_at_the_last_iterate(ring):
     problem.u.x.array[:] = base
 
 
+def test_a_restart_rebuilds_the_anchor_of_the_converged_state(ring):
+    """The linearisation a converged solve leaves for the next one (`ReggeMembrane.anchor`)
+    is what `NewtonSolver.anchor()` rebuilds from the state alone (a continuation restarted
+    from its checkpoint starts its next step as the run that wrote it); ``anchor(False)``
+    drops it and the next solve, from the exact Jacobian, finds the same state."""
+    problem, scene = ring
+    op, solver = problem.operators[0], problem.solver
+    problem.u.x.array[:] = 0.0
+    problem.set_load_factor(0.5)
+    assert problem.solve().converged
+    left = op._anchor
+    solver.anchor()
+    for a, b in zip(left, op._anchor, strict=True):
+        assert np.array_equal(a, b)
+    problem.set_load_factor(1.0)
+    saved = solver.save()
+    assert problem.solve().converged
+    anchored = problem.u.x.array.copy()
+    solver.restore(saved)
+    solver.anchor(False)
+    assert op._anchor is None
+    assert problem.solve().converged
+    # measured: identical (the ring's few steps are nearly linear)
+    assert np.abs(problem.u.x.array - anchored).max() <= 1e-12 * np.abs(anchored).max()
+
+
 def test_thin_ring_is_not_locked(ring):
     """R/t = 10⁴ on 16 P2 cells: the Regge membrane finds the crown deflection within 0.5 %
     (measured 3.9e-3, h² with 1.4e-2 on 8 and 9.5e-4 on 32 cells), where the plain membrane

@@ -132,6 +132,7 @@ class Continuation:
         u, previous = (functions[k].x.array for k in ("u", "previous"))
         self.solver.restore(np.concatenate([u, numbers["extras"]]))
         self.set_parameter(float(numbers["parameter"]))
+        self.solver.anchor()  # a converged state, as in the run that wrote it
         prev = None
         if bool(numbers["has_previous"]):
             prev = (

@@ -35,6 +35,8 @@ class CellOperator(Protocol):
 
     def end_solve(self, converged: bool) -> None: ...
 
+    def anchor(self, here: bool) -> None: ...
+
 
 class NewtonSolver:
     """Newton's method on F(u; v) = 0 with Dirichlet conditions ``bcs``.
@@ -158,6 +160,15 @@ class NewtonSolver:
         for op in self.operators:
             op.add_jacobian(A)
         A.assemble()
+
+    def anchor(self, here: bool = True) -> None:
+        """The present state is a converged one (``here``: a restart from a checkpoint, so
+        that the next step starts as it would have in the run that wrote it), or the
+        problem's reference has moved (False: a flow's step): operators that carry a
+        linearisation from one solve into the next (`CellOperator.anchor`) take it here or
+        drop it."""
+        for op in self.operators:
+            op.anchor(here)
 
     def save(self) -> np.ndarray:
         """A copy of the unknowns (for continuation's undo and predictor)."""
