@@ -113,7 +113,7 @@ def test_a_restart_rebuilds_the_anchor_of_the_converged_state(ring):
     is what `NewtonSolver.anchor()` rebuilds from the state alone (a continuation restarted
     from its checkpoint starts its next step as the run that wrote it); ``anchor(False)``
     drops it and the next solve, from the exact Jacobian, finds the same state."""
-    problem, scene = ring
+    problem, _ = ring
     op, solver = problem.operators[0], problem.solver
     problem.u.x.array[:] = 0.0
     problem.set_load_factor(0.5)
