@@ -18,7 +18,7 @@ from geometries.curved import cylinder_sector
 def test_normal_torque_case_coarse():
     records = load_cases()["normal-torque"]("coarse")
     failed = [(r.quantity, r.value, r.reference, r.relative_error) for r in records if not r.passed]
-    assert len(records) == 4 and not failed
+    assert len(records) == 6 and not failed
 
 
 @pytest.mark.parametrize("half", [False, True])

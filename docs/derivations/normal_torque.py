@@ -80,3 +80,27 @@ SENSITIVITY = {
 assert -0.13 < SENSITIVITY[0.5] < -0.11 and -0.19 < SENSITIVITY[0.125] < -0.17
 print("U(y) =", exact)
 print("relative change against the parabola:", SENSITIVITY)
+
+# --- the same strip as a viscous flow: the rotation-rate viscosity λ -----------------------
+# A viscous surface (`laws.ViscousSurface`: t̄ = 2η ṽ + η_b tr v g⁻¹, m_n = λ ω, ω the gradient
+# of the in-plane rotation rate) under the same body force flows with v = V(y) e_x. Its entropy
+# production (label ``EntropyProduction``, as written in `laws.viscous`) is
+# Tπ = 2η |ṽ|² + η_b (tr v)² + λ |ω|², and the flow makes Tπ/2 − f·v stationary (Rayleigh's
+# principle for a linear viscous law). With the rates of the field v in place of the strain
+# and rotation of u, that density is the elastic one with E1 → 2η and H1 → λ (η_b, like E2,
+# does not enter: tr v = 0), so V(y) is U(y) with those substitutions, and the boundary layer
+# has the width ℓ = √(λ/(4η)). η = E1/2 and λ = H1 give V = U: the validation case flows the
+# elastic strip's own answer.
+eta, eta_b, lam = sp.symbols("eta eta_b lam", positive=True)
+vx = U(Y)
+rate = strain  # the strain of u = U e_x is the rate of v = V e_x
+omega = Omega
+dev = rate - rate.trace() / 2 * sp.eye(2)
+production = 2 * eta * sum(dev[i, j] ** 2 for i in range(2) for j in range(2))
+production += eta_b * rate.trace() ** 2 + lam * omega.dot(omega)
+flow_density = (production / 2 - f * vx).subs(Y, y)
+elastic_density = density.subs({E1: 2 * eta, H1: lam})
+assert sp.simplify(flow_density - elastic_density) == 0
+width = sp.sqrt(H1 / (2 * E1)).subs({E1: 2 * eta, H1: lam})
+assert sp.simplify(width - sp.sqrt(lam / (4 * eta))) == 0
+print("flow: V(y) = U(y) with E1 -> 2 eta, H1 -> lam; ell = sqrt(lam / (4 eta))")

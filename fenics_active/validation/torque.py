@@ -22,6 +22,13 @@ mid-line against 0.2199); with them u converges at h² (P2) and h⁴ (P3), φ at
 with `boundary.Symmetry` at y = W/2 gives the same errors with the mirrored edge terms
 (`forms.InteriorPenalty.torque_mirrored`); without them, which leaves φ free on the plane,
 P3 converges to u_x = 0.25 there (L2 error of u 6.7e-2 on every mesh).
+
+The same strip as a viscous surface (label ``ConstitutiveEquationmn``: m_n = λ ω, ω the
+gradient of the in-plane rotation rate) checks the rotation-rate viscosity λ: with η = E1/2
+and λ = H1 its flow under the same force is v = U(y) e_x, the elastic answer
+(docs/derivations/normal_torque.py, last part: the Rayleigh function of the flow is the
+elastic energy with E1 → 2η, H1 → λ). `strip_flow` takes one backward-Euler step of
+Δt = 1e-5 from rest (the geometry moves by 2e-6 W) and compares v = Δx/Δt.
 """
 
 from __future__ import annotations
@@ -29,9 +36,10 @@ from __future__ import annotations
 import numpy as np
 import ufl
 
-from fenics_active import solvers
+from fenics_active import fields, solvers
 from fenics_active.boundary import SimplySupported, Symmetry
-from fenics_active.laws import HookeanShell
+from fenics_active.dynamics import Flow
+from fenics_active.laws import HookeanShell, ViscousSurface
 from fenics_active.loads import SurfaceForce
 from fenics_active.problem import ShellProblem
 from fenics_active.validation import RunStats, bound, record, register
@@ -58,23 +66,31 @@ def strip_rotation(y, p=STRIP, sinh=np.sinh):
     return -slope / 2
 
 
+def _strip_edges(half: bool):
+    """Pinned long edges (or a symmetry plane on top with ``half``), ends holding u_y, u_z."""
+    return [
+        SimplySupported(flat.BOTTOM),
+        Symmetry(flat.TOP, 1) if half else SimplySupported(flat.TOP),
+        SimplySupported(flat.LEFT, (1, 2)),
+        SimplySupported(flat.RIGHT, (1, 2)),
+    ]
+
+
+def _strip_surface(ny: int, p=STRIP, half=False):
+    width, cells = (p["W"] / 2, ny // 2) if half else (p["W"], ny)
+    return flat.rectangle(p["L"], width, ny // 4, cells, order=1)
+
+
 def strip_problem(ny: int, degree: int, p=STRIP, half=False, **method):
     """The strip on (ny/4) × ny cells (ny divisible by 4), or with ``half`` its lower half
     on (ny/4) × (ny/2) cells with a symmetry plane at y = W/2, where U' = 0 (the in-plane
     rotation vanishes: `boundary.Symmetry`); ``method``: `ShellProblem` keywords."""
     H1 = 2 * p["E1"] * p["ell"] ** 2
     law = HookeanShell(E1=p["E1"], E2=p["E2"], F1=p["F1"], H1=H1)
-    top = Symmetry(flat.TOP, 1) if half else SimplySupported(flat.TOP)
-    width, cells = (p["W"] / 2, ny // 2) if half else (p["W"], ny)
     return ShellProblem(
-        flat.rectangle(p["L"], width, ny // 4, cells, order=1),
+        _strip_surface(ny, p, half),
         [law],
-        boundary=[
-            SimplySupported(flat.BOTTOM),
-            top,
-            SimplySupported(flat.LEFT, (1, 2)),
-            SimplySupported(flat.RIGHT, (1, 2)),
-        ],
+        boundary=_strip_edges(half),
         loads=[SurfaceForce((p["f"], 0.0, 0.0))],
         degree=degree,
         prefix="torque_",
@@ -93,6 +109,31 @@ def strip_solve(ny: int, degree: int, p=STRIP, half=False, **method):
     )
     stats.add(cont.run([1.0]), problem.solver.dofs)
     return problem, stats.stop()
+
+
+def strip_flow(ny: int, degree: int = 3, p=STRIP, lam=None, dt=1e-5):
+    """(flow, RunStats) after one step of the strip as a viscous surface: η = E1/2,
+    η_b = E2/2, λ = H1 (or ``lam``), and a bending viscosity η_c = F1 that the in-plane flow
+    does not excite, to hold the normal direction (module docstring)."""
+    stats = RunStats()
+    H1 = 2 * p["E1"] * p["ell"] ** 2
+    law = ViscousSurface(
+        eta=p["E1"] / 2, eta_b=p["E2"] / 2, eta_c=p["F1"], lam=H1 if lam is None else lam
+    )
+    flow = Flow(
+        _strip_surface(ny, p),
+        [law],
+        dt,
+        boundary=_strip_edges(False),
+        loads=[SurfaceForce((p["f"], 0.0, 0.0))],
+        degree=degree,
+        prefix="torque_flow_",
+        max_dt=dt,
+    )
+    step = flow.step()
+    solvers.root_print(flow.problem.mesh.comm)(step.line())
+    stats.iterations, stats.dofs = step.iterations, flow.problem.solver.dofs
+    return flow, stats.stop()
 
 
 def strip_errors(problem, p=STRIP) -> dict:
@@ -122,7 +163,8 @@ def normal_torque(level: str):
     """The strip of `strip_problem`, P3 (the default method): u_x at the mid-line and at
     y = ℓ against U (full: 16 cells across, ≤ 1e-3; coarse: 8, 1e-2), both 12–18 % away from
     the answer without H1, and the L2 error of the in-plane rotation φ (≤ 1e-3, 1e-2); the
-    lower half with a symmetry plane at y = W/2: u_x there."""
+    lower half with a symmetry plane at y = W/2: u_x there; the strip as a viscous flow with
+    λ = H1 (`strip_flow`, P3): v_x at the mid-line and at y = ℓ against the same U."""
     ny, tol = (16, 1e-3) if level == "full" else (8, 1e-2)
     problem, stats = strip_solve(ny, 3)
     p = STRIP
@@ -137,4 +179,9 @@ def normal_torque(level: str):
     value = half.evaluate((p["L"] / 2, p["W"] / 2, 0.0))[0]
     quantity = "half strip: u_x at the symmetry plane"
     out.append(record("normal-torque", quantity, value, strip_exact(p["W"] / 2), tol, stats))
+    flow, stats = strip_flow(ny)
+    for y, name in ((p["W"] / 2, "mid-line"), (p["ell"], "y = ell")):
+        value = fields.evaluate(flow.u, (p["L"] / 2, y, 0.0))[0] / float(flow.dt.value)
+        quantity = f"flow, lambda = H1: v_x at the {name} (exact U(y))"
+        out.append(record("normal-torque", quantity, value, strip_exact(y), tol, stats))
     return out
