@@ -13,7 +13,7 @@
 # bulk viscosities η, η_b, a small bending viscosity η_c and bending rigidity κ (Helfrich),
 # a uniform active tension ζΔμ and, in an equatorial ring, five times that tension. The
 # enclosed volume (the cytoplasm) is conserved by a pressure. The ring constricts a furrow,
-# but not symmetrically: the axisymmetric solution of this problem stalls at 0.851 R0 with
+# but not symmetrically: the axisymmetric solution of this problem stalls at 0.855 R0 with
 # both halves alike, that state is unstable to an up–down asymmetric mode, and the furrow
 # closes only as one half drains into the other (`docs/derivations/cortex_axisymmetric.py`).
 # This run leaves the symmetric stall the same way, seeded by its mesh.
@@ -85,7 +85,7 @@ def frame(flow, label):
 
 
 def on_step(flow, entry):
-    t, radius, dv = entry
+    t, radius, dv = entry.time, entry.furrow_radius, entry.volume_change
     if "output" not in state:
         state["output"] = io.FlowOutput(flow, out / "cortex_cytokinesis.xdmf")
         frame(flow, "t = 0: the sphere")
@@ -124,7 +124,7 @@ except (MeshQualityError, TimeStepError) as error:
 # %% [markdown]
 # ## The pictures
 # The last frame, and the frames side by side above the furrow radius against time, with
-# the axisymmetric stall (0.851 R0) for reference.
+# the axisymmetric stall (0.855 R0, its limit as Δt → 0) for reference.
 
 # %%
 last = rows[-1]
@@ -146,7 +146,7 @@ if comm.rank == 0:
         [(name, label) for name, label, _ in frames],
         [
             (t, [r["furrow_radius"] for r in rows], "furrow radius (min distance from the axis)"),
-            ([t[0], t[-1]], [0.851] * 2, "axisymmetric stall, 0.851 R0", {"ls": "--", "c": "k"}),
+            ([t[0], t[-1]], [0.855] * 2, "axisymmetric stall, 0.855 R0", {"ls": "--", "c": "k"}),
         ],
         out / "cortex_cytokinesis.png",
         title="cytokinesis of a viscous active cortex: an equatorial ring of 5× tension",

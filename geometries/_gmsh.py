@@ -51,3 +51,14 @@ def physical_group(dim: int, entities: list[int], tag: int, name: str) -> None:
 
     gmsh.model.addPhysicalGroup(dim, entities, tag)
     gmsh.model.setPhysicalName(dim, tag, name)
+
+
+def size_callback(size) -> None:
+    """Element sizes from ``size(x, y, z)`` (gmsh's mesh size callback, whose arguments
+    differ across gmsh versions; the size sources of points and boundaries are switched off
+    so that it alone decides)."""
+    import gmsh
+
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.model.mesh.setSizeCallback(lambda dim, tag, x, y, z, *lc: size(x, y, z))

@@ -9,11 +9,20 @@ from geometries import _gmsh
 SURFACE = 1  # physical tag of the whole surface
 
 
-def sphere(radius: float = 1.0, h: float = 0.2, order: int = 1, comm: MPI.Comm = MPI.COMM_WORLD):
-    """Triangulated sphere with element size ``h``, tagged `SURFACE`."""
+def sphere(
+    radius: float = 1.0,
+    h: float = 0.2,
+    order: int = 1,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+    size=None,
+):
+    """Triangulated sphere with element size ``h``, tagged `SURFACE`; with ``size`` (a
+    function of x, y, z) the element size is min(h, size(x, y, z)), e.g. finer at a furrow."""
     if not radius > 0 or not h > 0:
         raise ValueError(f"radius and h must be positive, got radius={radius}, h={h}")
-    return _occ_boundary("sphere", lambda occ: occ.addSphere(0, 0, 0, radius), h, order, comm)
+    return _occ_boundary(
+        "sphere", lambda occ: occ.addSphere(0, 0, 0, radius), h, order, comm, size
+    )
 
 
 def ellipsoid(
@@ -48,8 +57,9 @@ def torus(
     return _occ_boundary("torus", lambda occ: occ.addTorus(0, 0, 0, major, minor), h, order, comm)
 
 
-def _occ_boundary(name, add_solid, h, order, comm):
-    """The boundary surface of an OpenCASCADE solid, meshed with element size ``h``."""
+def _occ_boundary(name, add_solid, h, order, comm, size=None):
+    """The boundary surface of an OpenCASCADE solid, meshed with element size ``h`` (or
+    min(h, size(x, y, z)))."""
     import gmsh
 
     with _gmsh.session(name, comm) as builder:
@@ -58,6 +68,9 @@ def _occ_boundary(name, add_solid, h, order, comm):
             gmsh.model.occ.synchronize()
             surfaces = [tag for _, tag in gmsh.model.getEntities(2)]
             _gmsh.physical_group(2, surfaces, SURFACE, name)
-            gmsh.option.setNumber("Mesh.MeshSizeMin", h)
             gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+            if size is None:
+                gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+            else:
+                _gmsh.size_callback(lambda x, y, z: min(h, size(x, y, z)))
         return _gmsh.finish(comm, order)

@@ -85,3 +85,18 @@ def test_covariant_rollup_reference_is_the_derived_state():
     for m in (0.25, 0.5, 1.0):
         exact = elastic.rollup_covariant_exact(m)
         assert np.allclose(exact[[0, 2]], ns["tip"](m), rtol=0, atol=1e-12 * elastic.ROLLUP["L"])
+
+
+def test_cortex_reference_is_the_axisymmetric_solution():
+    """`cortex-ring`'s table (N = 240) against ten steps of the 1D solver at N = 60, which
+    differs from it by ≤ 1.6e-4 (radius) and 3.6e-4 (pressure); Δμ at the end of the step
+    instead would put the pressure 2.3 % off at t = 0.5."""
+    from fenics_active.validation.viscous import CORTEX_AXISYMMETRIC
+
+    axi = runpy.run_path(str(DERIVATIONS / "cortex_axisymmetric.py"))
+    shell = axi["Axi"](60)
+    for _ in range(10):
+        shell.step(0.05)
+    radius, pressure = CORTEX_AXISYMMETRIC[0.5]
+    assert shell.x[30, 0] == pytest.approx(radius, rel=3e-4)
+    assert shell.P == pytest.approx(pressure, rel=5e-4)

@@ -168,7 +168,7 @@ def test_flow_jacobian_after_the_mesh_has_moved(comm, kind):
     [
         ("flat-fluid-dispersion", 11),
         ("flat-elastic-dispersion", 11),
-        ("cortex-ring", 2),
+        ("cortex-ring", 6),
         ("helfrich-bending", 2),
     ],
 )

@@ -14,17 +14,28 @@ curvatures, volume) at frozen stresses, taken by complex step; the Jacobian by c
 differences, colored (entries reach ±5 nodes). After each step the nodes of each half slide
 to equal arc length (the 3D run's ALE). ``seed`` tilts the start up–down by seed cos θ sin² θ.
 
-Measured (N = 60, Δt = 0.05, seed 1e-4, 2026-12-15): the furrow first stalls at
-r(equator) = 0.8513 (t = 5 … 6.5; a half model with mirror symmetry gives 0.8530 at N = 40
-and 0.8549 at N = 80 by t = 2.5, and stays at 0.8512 to t = 20). That symmetric state is
-unstable: the poles' height difference grows ×1.34 per 0.5 time unit (rate ≈ 0.59), the
-furrow narrows as it grows (0.846 at t = 12, 0.823 at 13.5), and by t = 18.5 the upper half
-has drained into the lower one (north pole at z = 0.0001, r(equator) = 0.024); Newton fails at
-t = 19. The furrow closes by one side emptying, not by a symmetric division. The 3D run
-(h = 0.15) lies 2 % above the symmetric stall (0.8726 at t = 2.15) and leaves it earlier
-(t ≈ 4; t ≈ 2 at h = 0.25: its mesh seeds the mode far above 1e-4), the same way (poles at
-z = −1.49 and 0.64 at t = 4.95, h = 0.25), with a cross-section that is not axisymmetric
-either (equatorial ρ 0.29 … 1.36).
+Δμ is evaluated at the start of each step, where `patterns.Activity(frame="current")` takes
+it in the 3D run (until 2026-12-21 this reference took it at the end of the step, which is
+another first-order scheme: the two differ by O(Δt) because the flow carries material
+through the fixed pattern, and comparing them had put a spurious 2 % between the 3D run's
+pressure and this one's). With the same scheme and Δt the 3D run at h = 0.15 meets this
+reference to ≤ 1.7e-4 in the pressure and ≤ 5.3e-3 in the equator radius up to t = 2
+(validation case `cortex-ring`, `CORTEX_AXISYMMETRIC`: N = 240; N = 120 differs by ≤ 3e-5 in
+the radius and 6e-5 in the pressure, N = 60 by ≤ 1.6e-4 and 3.6e-4).
+
+Measured (N = 60, Δt = 0.05, seed 1e-4, 2026-12-21): the furrow first stalls at
+r(equator) = 0.8598 (t = 4 … 9, P = 2.990). The stall depends on Δt at first order: 0.8566 at
+Δt = 0.0125 (0.8513 and 0.8544 with Δμ at the end of the step), so its limit is 0.855 for
+both schemes; the pressure's Δt-error is larger, 2.990 and 3.051 at Δt = 0.05 and 0.0125
+(end of step: 3.069 at 0.0125), limit ≈ 3.07. That symmetric state is unstable: the poles'
+height difference grows ×2.9 from t = 8 to 10 (rate ≈ 0.53), the furrow narrows as it grows
+(0.848 at t = 13.5, 0.707 at 16, 0.450 at 17), and by t = 18.5 the upper half has drained
+into the lower one (north pole at z = 0.002, r(equator) = 0.080); Newton needs 16 iterations
+per step by t = 19.95 (r = 0.015). The furrow closes by one side emptying, not by a
+symmetric division. The 3D run leaves the symmetric path earlier (t ≈ 4 at h = 0.15, t ≈ 2
+at h = 0.25: its mesh seeds the mode far above 1e-4), the same way (poles at z = −1.49 and
+0.64 at t = 4.95, h = 0.25), with a cross-section that is not axisymmetric either
+(equatorial ρ 0.29 … 1.36).
 
 Run: python3 cortex_axisymmetric.py [N] [dt] [t_end] [seed]
 """
@@ -129,7 +140,7 @@ class Axi:
         vp = (re**2 - ren**2) / (2 * dt * re**2)
         Ts = P["eta"] * (vs - vp) + P["eta_b"] * (vs + vp)
         Tp = P["eta"] * (vp - vs) + P["eta_b"] * (vs + vp)
-        ze = (x[1:, 1] + x[:-1, 1]) / 2
+        ze = (xn[1:, 1] + xn[:-1, 1]) / 2  # Δμ at the start of the step, as the 3D run's
         m = area * P["eta_c"] * ((ks - ksn) - (kp - kpn)) / dt
         return {"Ts": Ae * Ts, "Tp": Ae * Tp, "act": dmu(ze), "m": m, "P": Pm}
 
@@ -225,8 +236,8 @@ def main():
         t += dt
         x = shell.x
         print(
-            f"t = {t:.3f}: equator radius {x[n // 2, 0]:.5f}, poles at z = {x[0, 1]:.4f}, "
-            f"{x[-1, 1]:.4f}, P = {shell.P:.4f}, {its} its",
+            f"t = {t:.3f}: equator radius {x[n // 2, 0]:.7f}, poles at z = {x[0, 1]:.4f}, "
+            f"{x[-1, 1]:.4f}, P = {shell.P:.7f}, {its} its",
             flush=True,
         )
     print(f"{time.perf_counter() - start:.1f} s for {n} nodes")

@@ -14,6 +14,8 @@ fixed q, against the root of the formula at that q.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from mpi4py import MPI
 
@@ -257,9 +259,40 @@ CORTEX = dict(
 )
 
 
-def cortex_ring(h, mesh_motion="ale", comm=None, dt=0.05, t_end=20.0, log=None, on_step=None):
-    """Run until the furrow radius (min ρ = √(x²+y²) of the nodes with |z| < R0/10) is below
-    CORTEX["target"] R0 or t_end; returns (flow, [(t, furrow radius, volume error)])."""
+# The axisymmetric solution of the same problem (docs/derivations/cortex_axisymmetric.py,
+# N = 240 nodes on the meridian, Δt = 0.05 as the 3D run's first phase, Δμ at the start of
+# each step as `patterns.Activity(frame="current")`): {t: (equator radius, pressure)}.
+# N = 120 moves them by ≤ 3e-5 (radius) and 6e-5 (pressure).
+CORTEX_AXISYMMETRIC = {
+    0.5: (0.9030506, 3.0495390),
+    1.0: (0.8773802, 3.0135461),
+    1.5: (0.8676047, 2.9998641),
+    2.0: (0.8634022, 2.9939766),
+}
+
+
+class CortexState(NamedTuple):
+    time: float
+    furrow_radius: float  # min ρ of the nodes with |z| < R0/10
+    volume_change: float  # V/V0 − 1
+    equator_radius: float  # ρ of the node at (R0, 0, 0), held in the plane z = 0
+    pressure: float  # the volume constraint's multiplier
+
+
+def cortex_ring(
+    h,
+    mesh_motion="ale",
+    comm=None,
+    dt=0.05,
+    t_end=20.0,
+    log=None,
+    on_step=None,
+    max_dt=0.2,
+    fixed_dt_until=0.0,
+):
+    """Run until the furrow radius is below CORTEX["target"] R0 or t_end, with time steps
+    of ``dt`` up to ``fixed_dt_until`` and then growing up to ``max_dt``; returns (flow,
+    [`CortexState`, one per step and the start])."""
     from fenics_active import compat
     from fenics_active.constraints import EnclosedVolume
     from fenics_active.patterns import Activity, Ring
@@ -279,33 +312,51 @@ def cortex_ring(h, mesh_motion="ale", comm=None, dt=0.05, t_end=20.0, log=None, 
     pins = [Pinned((R0, 0, 0), (1, 2)), Pinned((-R0, 0, 0), (1, 2)), Pinned((0, R0, 0), (0, 2))]
     volume = EnclosedVolume()
     flow = Flow(
-        surface, laws, dt, boundary=pins, constraints=[volume], max_dt=0.2, mesh_motion=mesh_motion
+        surface,
+        laws,
+        dt,
+        boundary=pins,
+        constraints=[volume],
+        max_dt=dt if fixed_dt_until > 0 else max_dt,
+        mesh_motion=mesh_motion,
     )
     history = []
+    x = flow.x.x.array.reshape(-1, 3)
+    owned = flow.x.function_space.dofmap.index_map.size_local
+    equator = np.flatnonzero(np.linalg.norm(x[:owned] - (R0, 0.0, 0.0), axis=1) < 1e-10 * R0)
 
-    def furrow_radius():
+    def radii():
         x = flow.x.x.array.reshape(-1, 3)
         near = np.abs(x[:, 2]) < 0.1 * R0
         rho = np.sqrt(x[near, 0] ** 2 + x[near, 1] ** 2)
-        return comm.allreduce(float(rho.min()) if rho.size else np.inf, op=MPI.MIN)
+        furrow = comm.allreduce(float(rho.min()) if rho.size else np.inf, op=MPI.MIN)
+        mine = [float(np.hypot(*x[i, :2])) for i in equator]
+        found = comm.allgather(mine)
+        return furrow, next((r[0] for r in found if r), np.nan)
 
     value = compat.form(volume.value)
 
-    def measure(flow, record=None):
+    def measure(flow):
         saved = flow.u.x.array.copy()
         flow.u.x.array[:] = 0.0
         vol = comm.allreduce(compat.assemble_scalar(value), op=MPI.SUM)
         flow.u.x.array[:] = saved
-        history.append((flow.time, furrow_radius(), vol / volume.target - 1))
+        furrow, equator_radius = radii()
+        pressure = flow.problem.constraints[0].pressure
+        history.append(
+            CortexState(flow.time, furrow, vol / volume.target - 1, equator_radius, pressure)
+        )
         if on_step is not None:
             on_step(flow, history[-1])
 
     measure(flow)
-    while flow.time < t_end and history[-1][1] > p["target"] * R0:
+    while flow.time < t_end and history[-1].furrow_radius > p["target"] * R0:
         record = flow.step(log)
-        measure(flow, record)
+        if flow.time >= fixed_dt_until - 1e-9 * dt:
+            flow.max_dt = max_dt
+        measure(flow)
         if log:
-            log(record.line() + f", furrow radius {history[-1][1]:.4f}")
+            log(record.line() + f", furrow radius {history[-1].furrow_radius:.4f}")
     return flow, history
 
 
@@ -315,21 +366,27 @@ def cortex_ring_case(level: str):
     full: h = 0.15). The volume is exact after each material step; the tangential
     redistribution changes it at second order (bound 1e-3, measured in the note).
 
-    What the bound does not say: the axisymmetric solution of the same problem
-    (docs/derivations/cortex_axisymmetric.py) first stalls at 0.851 R0 with the two halves
-    alike; that state is unstable to an up–down asymmetric mode (rate ≈ 0.6), and the furrow
-    closes only as one half drains into the other. This run follows the symmetric stall
-    within 2 % (h = 0.15), leaves it the same way but earlier (its mesh seeds the mode) and
-    with a cross-section that is not axisymmetric: the bound is reached after a symmetry
-    breaking whose onset depends on the mesh, so no radius-against-time reference is
-    compared."""
+    Against the axisymmetric solution of the same problem (docs/derivations/
+    cortex_axisymmetric.py, `CORTEX_AXISYMMETRIC`), with the same time steps (Δt = 0.05 up
+    to the last time compared, then growing): the equator radius and the pressure at
+    t = 0.5, 1, 1.5, 2, each ≤ 1 % (full; coarse: t = 0.5 and 1, ≤ 2 %, for its mesh seeds
+    the mode below earlier: at t = 2 its radius is 2.5 % off). That solution stalls at
+    0.860 R0 with this Δt (0.855 as Δt → 0) with the two halves alike; the state is unstable
+    to an up–down asymmetric mode (rate ≈ 0.5), and the furrow closes only as one half
+    drains into the other. This run leaves the symmetric path the same way but earlier (its
+    mesh seeds the mode, t ≈ 4 at h = 0.15) and with a cross-section that is not
+    axisymmetric, so the bound is reached after a symmetry breaking whose onset depends on
+    the mesh: no reference is compared after t = 2."""
     from fenics_active.dynamics import MeshQualityError, TimeStepError
 
-    h = 0.15 if level == "full" else 0.25
+    h, tol, times = (
+        (0.15, 1e-2, (0.5, 1.0, 1.5, 2.0)) if level == "full" else (0.25, 2e-2, (0.5, 1.0))
+    )
     stats = RunStats()
     try:
-        flow, history = cortex_ring(h, log=solvers.root_print(MPI.COMM_WORLD))
-        radius = history[-1][1]
+        log = solvers.root_print(MPI.COMM_WORLD)
+        flow, history = cortex_ring(h, log=log, fixed_dt_until=times[-1])
+        radius = history[-1].furrow_radius
     except (MeshQualityError, TimeStepError) as error:
         flow, history, radius = None, [], np.inf
         solvers.root_print(MPI.COMM_WORLD)(f"  cortex-ring failed: {error}")
@@ -337,11 +394,20 @@ def cortex_ring_case(level: str):
         stats.iterations = sum(r.iterations for r in flow.history)
         stats.dofs = flow.problem.solver.dofs
     stats.stop()
-    drift = max((abs(v) for _, _, v in history), default=np.inf)
-    return [
+    drift = max((abs(s.volume_change) for s in history), default=np.inf)
+    out = [
         bound("cortex-ring", "furrow radius / R0 (bound 0.3)", radius, CORTEX["target"], stats),
         bound("cortex-ring", "max relative volume change (bound 1e-3)", drift, 1e-3, stats),
     ]
+    at = {round(s.time, 9): s for s in history}
+    for t in times:
+        r_axi, p_axi = CORTEX_AXISYMMETRIC[t]
+        state = at.get(t)
+        r, pressure = (state.equator_radius, state.pressure) if state else (np.nan, np.nan)
+        name = f"at t = {t:g} (axisymmetric reference)"
+        out.append(record("cortex-ring", f"equator radius {name}", r, r_axi, tol, stats))
+        out.append(record("cortex-ring", f"pressure {name}", pressure, p_axi, tol, stats))
+    return out
 
 
 # The vesicle of `benchmarks/cost.py`: a passive viscous vesicle (Helfrich γ, κ; viscosities
