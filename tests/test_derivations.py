@@ -98,5 +98,5 @@ def test_cortex_reference_is_the_axisymmetric_solution():
     for _ in range(10):
         shell.step(0.05)
     radius, pressure = CORTEX_AXISYMMETRIC[0.5]
-    assert shell.x[30, 0] == pytest.approx(radius, rel=3e-4)
-    assert shell.P == pytest.approx(pressure, rel=5e-4)
+    assert np.isclose(shell.x[30, 0], radius, rtol=3e-4, atol=0.0)
+    assert np.isclose(shell.P, pressure, rtol=5e-4, atol=0.0)
