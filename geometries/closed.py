@@ -20,9 +20,7 @@ def sphere(
     function of x, y, z) the element size is min(h, size(x, y, z)), e.g. finer at a furrow."""
     if not radius > 0 or not h > 0:
         raise ValueError(f"radius and h must be positive, got radius={radius}, h={h}")
-    return _occ_boundary(
-        "sphere", lambda occ: occ.addSphere(0, 0, 0, radius), h, order, comm, size
-    )
+    return _occ_boundary("sphere", lambda occ: occ.addSphere(0, 0, 0, radius), h, order, comm, size)
 
 
 def ellipsoid(
