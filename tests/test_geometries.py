@@ -1,11 +1,12 @@
 """gmsh builders: areas against the exact surfaces, boundary tags, outward normals, patches."""
 
+import dolfinx
 import numpy as np
 import pytest
 import ufl
 
 from fenics_active import fields, meshes
-from geometries import ellipsoid, occ
+from geometries import closed, ellipsoid, occ
 
 RIM = 2 * np.pi * np.sin(np.pi / 3)
 
@@ -90,3 +91,16 @@ def test_sine_arch_nodes_lie_on_the_arch_and_normal_is_up_at_the_crown(comm):
     assert fields.integral(1.0, surface.mesh) == pytest.approx(0.25 * length, rel=1e-7)
     N = meshes.reference_normal(surface.mesh)
     assert fields.integral(N[2], surface.mesh) > 0.99 * 0.25 * span
+
+
+def test_sphere_graded_by_a_size_function(comm):
+    """``size``: cells of about 0.08 + |z| in the band |z| < 0.1 (median diameter 0.16),
+    0.4 near the poles (median 0.41; without ``size`` 0.39 everywhere)."""
+    surface = closed.sphere(1.0, h=0.4, order=1, comm=comm, size=lambda x, y, z: 0.08 + abs(z))
+    mesh = surface.mesh
+    cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
+    diameter = mesh.h(2, cells)
+    z = np.abs(dolfinx.mesh.compute_midpoints(mesh, 2, cells)[:, 2])
+    band = np.concatenate(comm.allgather(diameter[z < 0.1]))
+    caps = np.concatenate(comm.allgather(diameter[z > 0.8]))
+    assert np.median(band) < 0.2 and np.median(caps) > 0.3
