@@ -111,15 +111,13 @@ def strip_solve(ny: int, degree: int, p=STRIP, half=False, **method):
     return problem, stats.stop()
 
 
-def strip_flow(ny: int, degree: int = 3, p=STRIP, lam=None, dt=1e-5):
+def strip_flow(ny: int, degree: int = 3, p=STRIP, dt=1e-5):
     """(flow, RunStats) after one step of the strip as a viscous surface: η = E1/2,
-    η_b = E2/2, λ = H1 (or ``lam``), and a bending viscosity η_c = F1 that the in-plane flow
-    does not excite, to hold the normal direction (module docstring)."""
+    η_b = E2/2, λ = H1, and a bending viscosity η_c = F1 that the in-plane flow does not
+    excite, to hold the normal direction (module docstring)."""
     stats = RunStats()
     H1 = 2 * p["E1"] * p["ell"] ** 2
-    law = ViscousSurface(
-        eta=p["E1"] / 2, eta_b=p["E2"] / 2, eta_c=p["F1"], lam=H1 if lam is None else lam
-    )
+    law = ViscousSurface(eta=p["E1"] / 2, eta_b=p["E2"] / 2, eta_c=p["F1"], lam=H1)
     flow = Flow(
         _strip_surface(ny, p),
         [law],
