@@ -12,7 +12,14 @@ the triangles as well shaped as in the initial mesh's parametrisation. A move in
 plane leaves the surface by ½ C_ij ξ^i ξ^j along the normal, which is added back (C from the
 L2-projected Cartesian curvature tensor). Measured on a twisted sphere (tests/test_ale.py):
 the volume changed by 4.5e-2 without the correction and 1.6e-3 with it (twist 1.2 z²), and
-halving the twist divides the volume change by 4.6 and the radius error by 6.2.
+halving the twist divides the volume change by 4.6 and the radius error by 6.2. Where the
+enclosed volume is held (``keep_volume``), a uniform move along the normals then puts it
+back to its value before the slide (`TangentialSmoothing.restore_volume`).
+
+Nodes of the surface's boundary and of edge conditions stay in place, except those on a
+symmetry plane (`boundary.Symmetry`), which slide along their edge within the plane: the
+material flows along a symmetry edge, and held nodes there would collect it
+(`dynamics.Flow._held_nodes`).
 
 Only for laws without a rest state (viscous, Helfrich, active): redistributing nodes changes
 which material point a node carries, which an elastic law's rest state would have to follow.
@@ -24,6 +31,7 @@ from __future__ import annotations
 import dolfinx
 import numpy as np
 import ufl
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import compat
@@ -35,9 +43,17 @@ class TangentialSmoothing:
 
     ``fixed``: local node (block) indices that must not move, the nodes of edge conditions
     and of the surface's boundary (a tangential move would slide them off the place their
-    condition, or the boundary curve, puts them): their a is zero."""
+    condition, or the boundary curve, puts them): their a is zero. ``sliding``: local node
+    indices → a coordinate axis, for nodes on a symmetry plane x_axis = const (an edge of
+    `boundary.Symmetry`): they slide along the edge only, in the direction N × e_axis
+    (tangent to the surface and in the plane), and their axis coordinate does not change.
 
-    def __init__(self, x: dolfinx.fem.Function, options=None, fixed=()):
+    ``keep_volume``: the slide leaves (1/3)∮ x·n dS unchanged (`restore_volume`), for
+    surfaces whose enclosed volume is held."""
+
+    def __init__(
+        self, x: dolfinx.fem.Function, options=None, fixed=(), sliding=None, keep_volume=False
+    ):
         self.x = x
         V = x.function_space
         self.V = V
@@ -47,12 +63,52 @@ class TangentialSmoothing:
         self.n_own = imap.size_local
         fixed = np.unique(np.asarray(fixed, dtype=np.int64))
         self.fixed = fixed[fixed < self.n_own]
+        sliding = {int(i): int(a) for i, a in (sliding or {}).items() if i < self.n_own}
+        self.sliding = np.array(sorted(set(sliding) - set(self.fixed.tolist())), dtype=np.int64)
+        self.sliding_axis = np.array([sliding[i] for i in self.sliding], dtype=np.int64)
         self.ksp = PETSc.KSP().create(V.mesh.comm)
         self.ksp.setOptionsPrefix("ale_")
         self.ksp.setType("preonly")
         self.ksp.getPC().setType("lu")
         self.ksp.getPC().setFactorSolverType("mumps")
         self.ksp.setFromOptions()
+        self._volume = self._volume_forms() if keep_volume else None
+
+    def _volume_forms(self):
+        """V(x) = (1/3)∫ x·n dS and its derivative along the Function ``self._push``."""
+        from fenics_active.geometry import SurfaceGeometry
+
+        geom = SurfaceGeometry(self.V.mesh, self.x)
+        dx = ufl.dx(
+            domain=self.V.mesh, metadata={"quadrature_degree": 2 * self.V.ufl_element().degree}
+        )
+        volume = ufl.dot(self.x, geom.n) / 3 * geom.area_ratio * dx
+        self._push = dolfinx.fem.Function(self.V)
+        return compat.form(volume), compat.form(ufl.derivative(volume, self.x, self._push))
+
+    def _enclosed(self, form) -> float:
+        return self.V.mesh.comm.allreduce(compat.assemble_scalar(form), op=MPI.SUM)
+
+    def restore_volume(self, target: float) -> float:
+        """Move the nodes that may move (not held; those on symmetry planes within their
+        plane) by a uniform distance s along their normals so that V = ``target`` (Newton
+        on s, to 1e-13 V; one or two steps after a slide). Measured on
+        `validation.cortex_octant`: without it the slides had changed the volume by 5e-6 at
+        t = 2 (steadily accumulating). Returns the volume before."""
+        value, rate = self._volume
+        push = self._N.copy()
+        push[self.fixed] = 0.0
+        push[self.sliding, self.sliding_axis] = 0.0
+        self._push.x.array[:] = 0.0
+        self._push.x.array[: 3 * self.n_own] = push.ravel()
+        self._push.x.scatter_forward()
+        before = volume = self._enclosed(value)
+        for _ in range(5):
+            if abs(volume - target) <= 1e-13 * abs(target):
+                break
+            self.x.x.array[:] += (target - volume) / self._enclosed(rate) * self._push.x.array
+            volume = self._enclosed(value)
+        return before
 
     def _tangents(self):
         """Unit normal N and tangents t1, t2 at the owned nodes, from the L2 projection of the
@@ -62,9 +118,13 @@ class TangentialSmoothing:
 
             geom = SurfaceGeometry(self.V.mesh, self.x)
             dual = geom.dual_basis()
+            # a rule exact for the mass matrix (2 × degree): UFL's estimate for the curvature
+            # of a P2 position is degree 74, 0.50 s per projection on 1,246 cells
+            degree = 2 * self.V.ufl_element().degree
+            dx = ufl.dx(domain=self.V.mesh, metadata={"quadrature_degree": degree})
             self._projectors = (
-                Projector(geom.n, self.V, "normal"),
-                Projector(dual * geom.C * dual.T, self._tensor_space(), "curvature"),
+                Projector(geom.n, self.V, "normal", dx),
+                Projector(dual * geom.C * dual.T, self._tensor_space(), "curvature", dx),
             )
         n, S = (project() for project in self._projectors)
         self._S = S.x.array.reshape(-1, 3, 3)[: self.n_own]
@@ -79,6 +139,11 @@ class TangentialSmoothing:
     def _basis(self):
         """T as a (3N × 2N) AIJ matrix, rows laid out like the dofs of x."""
         t1, t2 = self._tangents()
+        if self.sliding.size:  # along the edge: t1 = N × e_axis, no t2
+            t1, t2 = t1.copy(), t2.copy()
+            along = np.cross(self._N[self.sliding], np.eye(3)[self.sliding_axis])
+            t1[self.sliding] = along / np.linalg.norm(along, axis=1)[:, None]
+            t2[self.sliding] = 0.0
         comm = self.V.mesh.comm
         T = PETSc.Mat().createAIJ(
             ((3 * self.n_own, None), (2 * self.n_own, None)), nnz=2, comm=comm
@@ -98,7 +163,8 @@ class TangentialSmoothing:
         (and a zero right-hand side) gives a = 0 there."""
         unit = A.createVecLeft()
         unit.set(0.0)
-        held = (c0 + 2 * self.fixed[:, None] + np.arange(2)).ravel().astype(PETSc.IntType)
+        held = (c0 + 2 * self.fixed[:, None] + np.arange(2)).ravel()
+        held = np.concatenate([held, c0 + 2 * self.sliding + 1]).astype(PETSc.IntType)
         unit.setValues(held, np.ones(len(held)))
         unit.assemble()
         A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
@@ -131,8 +197,12 @@ class TangentialSmoothing:
         dn = d.array.reshape(-1, 3)
         bend = np.einsum("ni,nij,nj->n", dn, self._S, dn)
         dn -= 0.5 * bend[:, None] * self._N
+        dn[self.sliding, self.sliding_axis] = 0.0  # exactly on the plane
+        before = self._enclosed(self._volume[0]) if self._volume else None
         xv.axpy(1.0, d)
         self.x.x.scatter_forward()
+        if before is not None:
+            self.restore_volume(before)
         move = d.norm(PETSc.NormType.INFINITY)
         for obj in (T, A, rhs_full, rhs, a, d):
             obj.destroy()

@@ -80,6 +80,11 @@ class Symmetry:
     prescribes_rotation = True
     holds_in_plane_rotation = True
 
+    @property
+    def slide_plane(self) -> int:
+        """ALE may slide this edge's nodes within the plane x_axis = 0 (`dynamics.Flow`)."""
+        return self.axis
+
     def dirichlet(self, V, surface):
         return _fix(V, surface, self.tag, (self.axis,))
 

@@ -7,7 +7,11 @@ is minus an added isotropic tension.
 
 The volume is V = (1/3) ∮ x·n dS (divergence theorem with the outward normal, label
 ``MetricAndCurvature`` conventions); it needs a closed surface, which `bind` checks (the
-surface has no boundary facets).
+surface has no boundary facets). A symmetry-reduced piece of a closed surface (an eighth
+sphere with its edges on the coordinate planes, held there by `boundary.Symmetry`) is closed
+by those planes: on a plane through the origin x·n_plane = 0, so the same integral over the
+piece is the volume it bounds with the planes. ``EnclosedVolume(planes=(0, 1, 2))`` accepts
+such a piece once every boundary node is found on one of the listed planes x_axis = 0.
 """
 
 from __future__ import annotations
@@ -60,12 +64,23 @@ class _Scalar:
 
 
 class EnclosedVolume(_Scalar):
-    """V(x) = (1/3)∮ x·n dS = target (default: the volume of the initial surface)."""
+    """V(x) = (1/3)∮ x·n dS = target (default: the volume of the initial surface).
+    ``planes``: coordinate axes whose planes x_axis = 0 close an open surface (module
+    docstring); its edges must lie on them and be held there."""
 
     name = "enclosed volume"
 
+    def __init__(self, target: float | None = None, planes: tuple = ()):
+        super().__init__(target)
+        if not set(planes) <= {0, 1, 2}:
+            raise ConstraintError(f"planes must be coordinate axes 0, 1, 2; got {planes!r}")
+        self.planes = tuple(planes)
+
     def bind(self, state, dx):
-        _require_closed(state.mesh)
+        if self.planes:
+            _require_on_planes(state.mesh, self.planes)
+        else:
+            _require_closed(state.mesh)
         return super().bind(state, dx)
 
     def density(self, state):
@@ -89,4 +104,20 @@ def _require_closed(mesh):
         raise ConstraintError(
             f"an enclosed-volume constraint needs a closed surface; this mesh has {count} "
             "boundary edges"
+        )
+
+
+def _require_on_planes(mesh, planes):
+    """Every node of the boundary edges on one of the planes x_axis = 0, axis in ``planes``."""
+    mesh.topology.create_connectivity(1, 2)
+    boundary = dolfinx.mesh.exterior_facet_indices(mesh.topology)
+    nodes = dolfinx.mesh.entities_to_geometry(mesh, 1, boundary).ravel()
+    x = mesh.geometry.x
+    scale = mesh.comm.allreduce(float(np.abs(x).max()) if x.size else 0.0, op=MPI.MAX)
+    off = np.min(np.abs(x[np.unique(nodes)][:, list(planes)]), axis=1) > 1e-8 * scale
+    count = mesh.comm.allreduce(int(off.sum()), op=MPI.SUM)
+    if count:
+        raise ConstraintError(
+            f"an enclosed volume closed by the planes x_{list(planes)} = 0 needs the surface's "
+            f"edges on them; {count} boundary nodes are on none"
         )

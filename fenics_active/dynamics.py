@@ -153,28 +153,49 @@ class Flow:
                 "state, which would have to follow them: use mesh_motion='lagrangian'"
             )
         from fenics_active.ale import TangentialSmoothing
+        from fenics_active.constraints import EnclosedVolume
 
-        return TangentialSmoothing(self.x, fixed=self._held_nodes())
+        held, sliding = self._held_nodes()
+        keep = any(isinstance(c, EnclosedVolume) for c in self.problem.constraints)
+        return TangentialSmoothing(self.x, fixed=held, sliding=sliding, keep_volume=keep)
 
-    def _held_nodes(self) -> np.ndarray:
-        """Local nodes that ALE must leave in place: those of edge conditions and of the
-        boundary of an open surface. Point pins (`boundary.Pinned`, no tag) are not held:
-        they remove each step's rigid motions, and holding the three equator pins of
-        cortex-ring stalled its furrow at R = 0.50 (steps halved to 7.8e-4; 0.28 reached
-        with them free)."""
+    def _held_nodes(self):
+        """(held, sliding): local nodes that ALE must leave in place — those of edge
+        conditions and of the boundary of an open surface — and the nodes of symmetry planes
+        (`boundary.Symmetry`, its ``slide_plane``), which slide along their edge in the plane
+        (node → axis; a node on two planes, a corner, is held). Point pins
+        (`boundary.Pinned`, no tag) are not held: they remove each step's rigid motions, and
+        holding the three equator pins of cortex-ring stalled its furrow at R = 0.50 (steps
+        halved to 7.8e-4; 0.28 reached with them free). Measured on the eighth sphere of
+        `validation.cortex_octant`: with its three symmetry edges held, the boundary cells
+        degenerated as the cortex flowed along them (quality 0.1 at t = 2.3, furrow 0.70)."""
         V, bs = self.x.function_space, self.x.function_space.dofmap.index_map_bs
         surface = self.problem.surface
-        held = [
-            bc.dof_indices()[0] // bs
-            for b in self.problem.boundary
-            if getattr(b, "tag", None) is not None
-            for bc in b.dirichlet(V, surface)
-        ]
+        held, planes = [], {}
+        for b in self.problem.boundary:
+            if getattr(b, "tag", None) is None:
+                continue
+            nodes = np.concatenate([bc.dof_indices()[0] // bs for bc in b.dirichlet(V, surface)])
+            axis = getattr(b, "slide_plane", None)
+            if axis is None:
+                held.append(nodes)
+            else:
+                for i in np.unique(nodes):
+                    planes.setdefault(int(i), set()).add(axis)
         mesh = V.mesh
         mesh.topology.create_connectivity(1, 2)
         edges = dolfinx.mesh.exterior_facet_indices(mesh.topology)
+        tags = surface.facet_tags
+        symmetric = [
+            b.tag for b in self.problem.boundary if getattr(b, "slide_plane", None) is not None
+        ]
+        if symmetric and tags is not None:  # the other boundary edges' nodes stay
+            edges = np.setdiff1d(edges, tags.indices[np.isin(tags.values, symmetric)])
         held.append(dolfinx.fem.locate_dofs_topological(V, 1, edges))
-        return np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in held]))
+        sliding = {i: axes.pop() for i, axes in planes.items() if len(axes) == 1}
+        held.append(np.array([i for i, axes in planes.items() if len(axes) > 1], dtype=np.int64))
+        held = np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in held]))
+        return held, {i: a for i, a in sliding.items() if i not in set(held.tolist())}
 
     def reset(self) -> None:
         """Back to t = 0 with the initial position and time step (parameters are left as

@@ -25,16 +25,27 @@ def output_space(mesh, shape=()):
 class Projector:
     """L2 projection of a fixed UFL expression onto ``space``, compiled once; each call
     re-assembles (the mass matrix too: the mesh may have moved) and solves with the same
-    conjugate-gradient solver, into the same Function."""
+    conjugate-gradient solver, into the same Function. A vector or tensor space is solved
+    component by component with the scalar mass matrix (the blocked one couples every
+    component of a node with every other, 9× the work for a 3 × 3 tensor: the curvature
+    projection of `ale.TangentialSmoothing` took 0.2 s per call on 1,246 P2 cells)."""
 
     def __init__(self, expr, space, name: str, measure=None):
-        u, v = ufl.TrialFunction(space), ufl.TestFunction(space)
         dx = measure or ufl.dx(domain=space.mesh)
         self.name = name
+        self.bs = space.dofmap.index_map_bs
+        scalar = space
+        if self.bs > 1:
+            scalar, to_blocked = space.sub(0).collapse()
+            n = scalar.dofmap.index_map.size_local + scalar.dofmap.index_map.num_ghosts
+            if not np.array_equal(np.asarray(to_blocked), np.arange(n) * self.bs):
+                scalar, self.bs = space, 1  # an unexpected layout: solve the blocked system
+        u, v = ufl.TrialFunction(scalar), ufl.TestFunction(scalar)
         self.a = compat.form(ufl.inner(u, v) * dx)
-        self.L = compat.form(ufl.inner(expr, v) * dx)
+        self.L = compat.form(ufl.inner(expr, ufl.TestFunction(space)) * dx)
         self.A = compat.create_matrix(self.a)
         self.b = compat.create_vector(self.L)
+        self.rhs, self.sol = self.A.createVecRight(), self.A.createVecRight()
         self.ksp = PETSc.KSP().create(space.mesh.comm)
         self.ksp.setType("cg")
         self.ksp.getPC().setType("jacobi")
@@ -50,10 +61,15 @@ class Projector:
         compat.assemble_vector(self.b, self.L)
         self.b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         self.ksp.setOperators(self.A)
-        self.ksp.solve(self.b, compat.petsc_vec(self.f))
-        reason = self.ksp.getConvergedReason()
-        if reason <= 0:
-            raise RuntimeError(f"the projection of {self.name} failed: KSP reason {reason}")
+        b = self.b.array_r.reshape(-1, self.bs)
+        out = self.f.x.array
+        for c in range(self.bs):
+            self.rhs.array[:] = b[:, c]
+            self.ksp.solve(self.rhs, self.sol)
+            reason = self.ksp.getConvergedReason()
+            if reason <= 0:
+                raise RuntimeError(f"the projection of {self.name} failed: KSP reason {reason}")
+            out[c : self.bs * self.sol.array_r.size : self.bs] = self.sol.array_r
         self.f.x.scatter_forward()
         return self.f
 

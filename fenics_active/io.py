@@ -97,7 +97,10 @@ class ShellOutput:
             self.expressions["moment"] = (cur.e * st.moment * cur.dual_basis().T, self.tensor)
         if delta_mu is not None:
             self.expressions["delta_mu"] = (delta_mu, self.scalar)
-        self.projectors = [fl.Projector(e, V, name) for name, (e, V) in self.expressions.items()]
+        dx = problem.measures.dx  # the problem's rule (see `FlowOutput`)
+        self.projectors = [
+            fl.Projector(e, V, name, dx) for name, (e, V) in self.expressions.items()
+        ]
         self.u_out = dolfinx.fem.Function(self.vector, name="displacement")
         self.series = XDMFSeries(mesh, filename, append)
 
@@ -165,7 +168,13 @@ class FlowOutput:
         if production:
             self.expressions["entropy_production"] = sum(production.values())
         self.expressions.update(extra or {})
-        self.projectors = [fl.Projector(e, self.scalar, n) for n, e in self.expressions.items()]
+        # with the problem's quadrature rule: UFL's estimate for the entropy production of a
+        # viscous law with thickness-dependent coefficients is degree 146, whose projection
+        # took 2.3 s per write on 1,246 cells (4.5 ms with the problem's degree 4)
+        dx = flow.problem.measures.dx
+        self.projectors = [
+            fl.Projector(e, self.scalar, n, dx) for n, e in self.expressions.items()
+        ]
         self.displacement = dolfinx.fem.Function(self.vector, name="displacement")
         self.velocity = dolfinx.fem.Function(self.vector, name="velocity")
         self._start = dolfinx.fem.Function(self.vector)

@@ -98,3 +98,50 @@ def sphere_zone(
         return c * np.cos(phi), c * np.sin(phi), radius * np.sin(theta)
 
     return rectangle(1.0, 1.0, n, n, order=order, comm=comm, mapping=to_sphere)
+
+
+# Edge tags of `sphere_octant`: the arcs in the planes x = 0, y = 0, z = 0.
+PLANE_X, PLANE_Y, PLANE_Z = 11, 12, 13
+
+
+def sphere_octant(
+    radius: float,
+    h_pole: float,
+    h_rim: float,
+    order: int = 2,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+):
+    """The eighth x, y, z ≥ 0 of the sphere |x| = radius, normal outward, meshed by gmsh's
+    own kernel from point sizes: ``h_pole`` at (0, R, 0), ``h_rim`` at (R, 0, 0) and
+    (0, 0, R), graded in between (the geometry of da Rocha, Bleyer & Turlier's
+    active-viscous-shell, whose division plane is y = 0). Its three edges are tagged
+    `PLANE_X`, `PLANE_Y`, `PLANE_Z` (the arc in that plane), for `boundary.Symmetry`."""
+    import gmsh
+
+    from geometries import _gmsh
+
+    bad = {k: v for k, v in dict(radius=radius, h_pole=h_pole, h_rim=h_rim).items() if not v > 0}
+    if bad:
+        raise ValueError(f"sphere octant: these must be positive: {bad}")
+    with _gmsh.session("sphere_octant", comm) as builder:
+        if builder:
+            geo = gmsh.model.geo
+            centre = geo.addPoint(0, 0, 0, h_pole)
+            ex = geo.addPoint(radius, 0, 0, h_rim)
+            ey = geo.addPoint(0, radius, 0, h_pole)
+            ez = geo.addPoint(0, 0, radius, h_rim)
+            arcs = {
+                PLANE_Z: geo.addCircleArc(ex, centre, ey),
+                PLANE_X: geo.addCircleArc(ey, centre, ez),
+                PLANE_Y: geo.addCircleArc(ez, centre, ex),
+            }
+            loop = geo.addCurveLoop([arcs[PLANE_Z], arcs[PLANE_X], arcs[PLANE_Y]])
+            face = geo.addSurfaceFilling([loop], sphereCenterTag=centre)
+            geo.synchronize()
+            _gmsh.physical_group(2, [face], 10, "octant")
+            for tag, name in ((PLANE_X, "x=0"), (PLANE_Y, "y=0"), (PLANE_Z, "z=0")):
+                _gmsh.physical_group(1, [arcs[tag]], tag, name)
+        surface = _gmsh.finish(comm, order)
+    from geometries.occ import _outward
+
+    return _outward(surface, lambda X: X)

@@ -65,10 +65,13 @@ echo "  Debian $DEBIAN ($(cat /etc/debian_version)), $(nproc) cores"
 
 # SLEPc (fenics_active.stability) and scipy (fenics_active.inference) come from Debian:
 # slepc4py is built against Debian's PETSc, and libslepc-real-dev provides the /usr/lib/slepc
-# link through which python3-slepc4py finds its module
+# link through which python3-slepc4py finds its module. libopenblas0-serial becomes the
+# system's BLAS/LAPACK (Debian's alternatives; otherwise the reference netlib BLAS): MUMPS'
+# factorisation of a 7,743-dof shell Jacobian took 0.90 s with netlib, 0.29 s with it;
+# single-threaded, so MPI ranks do not oversubscribe the cores
 COMMON=(make cmake git gcc g++ python3-dev python3-venv python3-pip python3-numpy python3-mpi4py
         python3-petsc4py python3-slepc4py libslepc-real-dev python3-scipy python3-gmsh
-        openmpi-bin libosmesa6 libgl1 libxrender1 ca-certificates)
+        libopenblas0-serial openmpi-bin libosmesa6 libgl1 libxrender1 ca-certificates)
 if [ "$DEBIAN" = 13 ]; then
     step "Debian packages (python3-dolfinx $DOLFINX_VERSION)"
     apt_install "${COMMON[@]}" python3-dolfinx python3-h5py

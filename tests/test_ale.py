@@ -29,7 +29,7 @@ def _volume(x):
     return fields.integral(ufl.dot(x, g.n) / 3 * g.area_ratio, x.function_space.mesh)
 
 
-def _smooth_twisted_sphere(comm, amplitude):
+def _smooth_twisted_sphere(comm, amplitude, keep_volume=False):
     """(quality before, after, |volume change|, max |radius - 1|) of one redistribution of a
     sphere mesh twisted tangentially by the angle amplitude·z² about z."""
     mesh = sphere(radius=1.0, h=0.3, order=2, comm=comm).mesh
@@ -43,7 +43,7 @@ def _smooth_twisted_sphere(comm, amplitude):
 
     x.interpolate(twisted)
     q0, v0 = _min_quality(x), _volume(x)
-    TangentialSmoothing(x).apply()
+    TangentialSmoothing(x, keep_volume=keep_volume).apply()
     q1, v1 = _min_quality(x), _volume(x)
     radius = np.linalg.norm(x.x.array.reshape(-1, 3), axis=1)
     return q0, q1, abs(v1 / v0 - 1), comm.allreduce(np.abs(radius - 1).max(), op=MPI.MAX)
@@ -57,6 +57,16 @@ def test_tangential_smoothing_repairs_a_twisted_sphere_mesh(comm):
     # the shape error falls faster than the square of the move (measured: volume 4.6x,
     # radius 6.2x when the twist is halved; without the normal correction it is second order)
     assert big[2] / small[2] > 4 and big[3] / small[3] > 4
+
+
+def test_ale_keeps_the_volume_where_asked(comm):
+    """keep_volume: the slide's volume change (1.6e-3 at twist 1.2, above) is put back by a
+    uniform normal move, to round-off; the shape stays as close to the sphere."""
+    q0, q1, dv, dr = _smooth_twisted_sphere(comm, 1.2, keep_volume=True)
+    _, _, dv_free, dr_free = _smooth_twisted_sphere(comm, 1.2)
+    print("volume change kept / free:", dv, dv_free, "radius error", dr, dr_free)
+    assert dv_free > 1e-4 and dv < 1e-12
+    assert q1 > q0 and dr < 1.5 * dr_free
 
 
 def test_ale_refuses_laws_with_a_rest_state(comm):
@@ -73,19 +83,57 @@ def test_flow_jacobian_after_ale_steps(comm):
 
 def test_ale_leaves_constrained_and_boundary_nodes_in_place(comm):
     """Issue 11: the redistribution slid symmetry-plane and boundary nodes along the
-    surface. Distort a strip's nodes in its plane and redistribute: the nodes of its edge
-    conditions and edges stay exactly where they are, the others move."""
+    surface. Distort a strip's nodes in its plane and redistribute: the nodes of its edges
+    stay exactly where they are, those of its symmetry planes stay exactly on their planes
+    (they may slide along them, `Flow._held_nodes`), the others move."""
     flow = viscous.ModeRun("fluid", 2.0, 4, 0.05, dmu=0.5, amplitude=0.05, comm=comm).flow
-    held = flow._held_nodes()
+    held, sliding = flow._held_nodes()
     x = flow.x.x.array.reshape(-1, 3)
     x[:, 0] += 0.05 * np.sin(7.0 * x[:, 0]) * np.sin(np.pi * x[:, 1] / x[:, 1].max(initial=1.0))
     flow.x.x.scatter_forward()
     before = flow.x.x.array.copy()
-    TangentialSmoothing(flow.x, fixed=held).apply()
-    moved = np.linalg.norm((flow.x.x.array - before).reshape(-1, 3), axis=1)
+    TangentialSmoothing(flow.x, fixed=held, sliding=sliding).apply()
+    change = (flow.x.x.array - before).reshape(-1, 3)
+    moved = np.linalg.norm(change, axis=1)
     n_own = flow.x.function_space.dofmap.index_map.size_local
     own_held = held[held < n_own]
-    free = np.setdiff1d(np.arange(n_own), own_held)
+    slide = np.array([i for i in sliding if i < n_own], dtype=np.int64)
+    axes = np.array([sliding[i] for i in slide], dtype=np.int64)
+    free = np.setdiff1d(np.arange(n_own), np.concatenate([own_held, slide]))
     assert comm.allreduce(len(own_held), op=MPI.SUM) > 0
+    assert comm.allreduce(len(slide), op=MPI.SUM) > 0
     assert comm.allreduce(float(moved[own_held].max(initial=0.0)), op=MPI.MAX) == 0.0
+    off_plane = float(np.abs(change[slide, axes]).max(initial=0.0))
+    assert comm.allreduce(off_plane, op=MPI.MAX) == 0.0
     assert comm.allreduce(float(moved[free].max(initial=0.0)), op=MPI.MAX) > 1e-4
+
+
+def test_a_kept_jacobian_reaches_the_same_flow_with_fewer_assemblies(comm):
+    """``jacobian_reuse``: the chord iterations converge to the same tolerance, so the
+    furrow and the pressure after 4 steps of Δt = 0.05 agree with fresh Jacobians to well
+    below it,
+    with fewer assemblies; a ratio outside (0, 1) is refused."""
+    runs = []
+    for options in (None, {"jacobian_reuse": 0.25}):
+        count = [0]
+
+        def counted(flow, state, count=count):
+            solver = flow.problem.solver
+            if not hasattr(solver, "_counted"):
+                assemble = solver._assemble_jacobian
+                solver._counted = True
+                solver._assemble_jacobian = lambda A: (
+                    count.__setitem__(0, count[0] + 1),
+                    assemble(A),
+                )
+
+        flow, history = viscous.cortex_ring(
+            0.4, comm=comm, dt=0.05, t_end=0.2, fixed_dt_until=0.2, on_step=counted, options=options
+        )
+        runs.append((history[-1].furrow_radius, history[-1].pressure, count[0]))
+    print("fresh / kept (furrow, pressure, assemblies):", runs)
+    (r0, p0, n0), (r1, p1, n1) = runs
+    assert abs(r1 / r0 - 1) < 1e-8 and abs(p1 / p0 - 1) < 1e-8
+    assert n1 < n0
+    with pytest.raises(ValueError, match="jacobian_reuse"):
+        viscous.cortex_ring(0.4, comm=comm, t_end=0.0, options={"jacobian_reuse": 1.5})

@@ -109,3 +109,27 @@ def test_area_multiplier_balances_a_uniform_active_tension(comm):
     assert report.converged, report.line()
     assert abs(problem.constraints[0].pressure / T - 1) < 1e-10
     assert comm.allreduce(np.abs(problem.u.x.array).max(), op=MPI.MAX) < 1e-10
+
+
+def test_an_eighth_sphere_closed_by_its_symmetry_planes_inflates_like_the_sphere(comm):
+    """EnclosedVolume(planes=(0, 1, 2)) on the octant x, y, z ≥ 0 with its edges held on the
+    planes: the volume is that of the eighth ball, and inflating it by 5 % needs the
+    sphere's exact pressure (the planes close it; without them it is refused as open, and a
+    plane missing from the list is named)."""
+    from fenics_active.boundary import Symmetry
+    from geometries import curved
+
+    surface = curved.sphere_octant(R0, 0.25, 0.25, order=2, comm=comm)
+    planes = [Symmetry(curved.PLANE_X, 0), Symmetry(curved.PLANE_Y, 1), Symmetry(curved.PLANE_Z, 2)]
+    laws = [HookeanShell.koiter(E, NU, H), ActiveSurface(delta_mu=T, zeta=1.0)]
+    for bad, match in (({}, "closed surface"), ({"planes": (0, 1)}, "are on none")):
+        with pytest.raises(ConstraintError, match=match):
+            ShellProblem(surface, laws, planes, constraints=[EnclosedVolume(**bad)], **P2_PLAIN)
+    problem = ShellProblem(
+        surface, laws, planes, constraints=[EnclosedVolume(planes=(0, 1, 2))], **P2_PLAIN
+    )
+    assert problem.constraints[0].target == pytest.approx(np.pi / 6 * R0**3, rel=1e-4)
+    _inflate(problem, 1.0)
+    p1, c = _inflate(problem, 1.05)
+    assert abs(c) < 1e-10
+    assert abs(p1 / exact_pressure(1.05 ** (1 / 3)) - 1) < 2e-3

@@ -104,3 +104,20 @@ def test_sphere_graded_by_a_size_function(comm):
     band = np.concatenate(comm.allgather(diameter[z < 0.1]))
     caps = np.concatenate(comm.allgather(diameter[z > 0.8]))
     assert np.median(band) < 0.2 and np.median(caps) > 0.3
+
+
+def test_sphere_octant_area_edges_and_grading(comm):
+    """The eighth sphere of the cortex side by side: area π R²/2, three quarter-circle edges
+    tagged by their plane, the anchor's 1,246 cells from its point sizes."""
+    from geometries import curved
+
+    surface = curved.sphere_octant(1.0, 0.1, 0.04, order=2, comm=comm)
+    mesh = surface.mesh
+    assert fields.integral(1.0, mesh) == pytest.approx(np.pi / 2, rel=1e-5)
+    ds = ufl.ds(domain=mesh, subdomain_data=surface.facet_tags)
+    for tag in (curved.PLANE_X, curved.PLANE_Y, curved.PLANE_Z):
+        assert fields.integral(1.0, mesh, ds(tag)) == pytest.approx(np.pi / 2, rel=1e-6)
+    cells = mesh.comm.allreduce(mesh.topology.index_map(2).size_local)
+    assert 1100 < cells < 1400
+    with pytest.raises(ValueError, match="positive"):
+        curved.sphere_octant(1.0, 0.1, 0.0, comm=comm)

@@ -16,6 +16,9 @@
 #   WALL_LIMIT  seconds after which the run is killed (default: none)
 #   WORKDIR     scratch directory (default: a fresh mktemp -d)
 #   OS_RELEASE  os-release file to read (default /etc/os-release; for testing the skip)
+#   ANCHOR_SET  extra settings of the example's config, "section.key=value ..."; e.g.
+#               the isotropic run of demos/cortex_side_by_side.py (no nematic order):
+#               "nematics.coupling_parameter=0 nematics.inverse_susceptibility=1e6"
 # Run it serially, e.g.  OMP_NUM_THREADS=1 nice -n 10 bash ... CHECKOUT
 set -u
 CHECKOUT=${1:-}
@@ -80,6 +83,13 @@ sed -i "s#open(\"/lustre/home/hudson.borja/Nematic/paths.json\")#open(\"$SRC/pat
 grep -q "open(\"$SRC/paths.json\")" main.py || { echo "FAIL: paths.json patch" >&2; exit 1; }
 # end time (the shipped example stops after 10 steps)
 sed -i "s/^Time_max = .*/Time_max = $T_MAX/" Examples/Cytokinesis/config.conf
+for kv in ${ANCHOR_SET:-}; do
+    sec=${kv%%.*}; rest=${kv#*.}; key=${rest%%=*}; val=${rest#*=}
+    # within [sec], replace the line "key = ..." (the file has no repeated keys)
+    sed -i "/^\[$sec\]/,/^\[/ s/^$key = .*/$key = $val/" Examples/Cytokinesis/config.conf
+    grep -q "^$key = $val\$" Examples/Cytokinesis/config.conf \
+      || { echo "FAIL: ANCHOR_SET $kv did not apply" >&2; exit 1; }
+done
 # log a CSV row after every step: wall time, t, furrow radius (main.py's own
 # measure: (2/pi) x length of the y=0 boundary arc), enclosed volume of the
 # current (moved) mesh, 8 x sum of signed origin-tetrahedra / (4 pi/3), Newton its.
@@ -116,6 +126,7 @@ open("main.py", "w").write(s)
 PY
 cd Examples/Cytokinesis
 echo "# anchor run started $(date -u +%FT%TZ); uptime at start: $(uptime)" > "$WORKDIR/load.txt"
+echo "# settings changed from the shipped config: T_MAX=$T_MAX ${ANCHOR_SET:-}" >> "$WORKDIR/load.txt"
 echo "workdir: $WORKDIR (log: $SRC/Examples/Cytokinesis/run.log)"
 if [ "$WALL_LIMIT" -gt 0 ]; then TO="timeout --signal=KILL $WALL_LIMIT"; else TO=""; fi
 OMP_NUM_THREADS=1 $TO "$VENV/bin/python" ../../main.py > run.log 2>&1

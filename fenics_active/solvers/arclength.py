@@ -96,7 +96,7 @@ class ArcLengthSolver(BorderedNewtonSolver):
 
     def _tangent_direction(self):
         """z with A z = ∂R/∂λ at the present state (A assembled here)."""
-        self._jacobian(self.snes, None, self.A, self.A)
+        self._assemble_jacobian(self.A)
         self.inner.setOperators(self.A)
         self.inner.setUp()
         z = self.f.duplicate()

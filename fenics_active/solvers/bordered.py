@@ -40,6 +40,7 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
         self, residual, u, k, bcs=(), prefix="shell_", options=None, nodal_loads=None, operators=()
     ):
         self.k = k
+        options = self._take_reuse(options)
         self._inner_options(prefix, options)
         super().__init__(residual, u, bcs, prefix, {}, nodal_loads, operators)
         imap = u.function_space.dofmap.index_map
@@ -126,8 +127,10 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
             F.array[self.n_owned :] = values
 
     def _bordered_jacobian(self, snes, X, J, P):
+        if self._keeps_jacobian():
+            return
         self._split(X)
-        self._jacobian(snes, self.x, self.A, self.A)
+        self._assemble_jacobian(self.A)
         self.B, self.C, self.D = self.border()
         for g in (*self.B, *self.C):
             g.array[self.bc_owned] = 0.0

@@ -51,6 +51,11 @@ class NewtonSolver:
     Jacobian's stress an unknown of its own, `regge`), an attempt whose residual grows by
     `MIXED_GROWTH` is abandoned and the solve starts again from the same state with the
     standard iteration; the report counts both attempts' iterations (``abandoned``).
+
+    ``options["jacobian_reuse"] = ρ`` (not a PETSc option): keep the assembled Jacobian and
+    its factorisation across iterations and solves until an iteration contracts |R| by less
+    than ρ, then assemble afresh (a chord method with refreshes when it slows). For flows
+    whose matrix changes little from step to step (`validation.cortex_octant`).
     """
 
     def __init__(
@@ -58,6 +63,7 @@ class NewtonSolver:
     ):
         self.u, self.bcs, self.prefix = u, list(bcs), prefix
         self.operators = list(operators)
+        options = self._take_reuse(options)
         V = u.function_space
         self.F = compat.form(residual)
         self.J = compat.form(ufl.derivative(residual, u, ufl.TrialFunction(V)))
@@ -77,6 +83,22 @@ class NewtonSolver:
         self.x = self.b.duplicate()
         self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
 
+    def _take_reuse(self, options):
+        """``options`` without "jacobian_reuse", which sets ``self.reuse`` (see the class)."""
+        options = dict(options or {})
+        reuse = options.pop("jacobian_reuse", getattr(self, "reuse", None))
+        if reuse is not None and not 0 < reuse < 1:
+            raise ValueError(f"jacobian_reuse must lie in (0, 1), got {reuse!r}")
+        self.reuse, self._stale = reuse, True
+        return options
+
+    def _keeps_jacobian(self) -> bool:
+        """True where the last Jacobian serves this iteration too (``jacobian_reuse``)."""
+        if self.reuse is None or self._stale:
+            self._stale = False
+            return False
+        return True
+
     def _watch_residuals(self):
         self._history = []
         self.scale = None  # |R| that rtol refers to (None: |R_0|); see `Continuation`
@@ -95,6 +117,9 @@ class NewtonSolver:
             self._r0 = fnorm
         if it == 1:
             self._r1 = fnorm
+        if self.reuse is not None and it > 0 and fnorm > self.reuse * self._last:
+            self._stale = True  # the kept Jacobian has stopped contracting: assemble anew
+        self._last = fnorm
         if not np.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
         if self._guard and it >= 2 and fnorm > MIXED_GROWTH * max(self._r0, self._r1):
@@ -155,6 +180,10 @@ class NewtonSolver:
         return gap.norm(PETSc.NormType.NORM_INFINITY) > 0.0
 
     def _jacobian(self, snes, x, A, P):
+        if not self._keeps_jacobian():
+            self._assemble_jacobian(A)
+
+    def _assemble_jacobian(self, A):
         A.zeroEntries()
         compat.assemble_matrix(A, self.J, self.bcs)
         for op in self.operators:
@@ -203,6 +232,8 @@ class NewtonSolver:
             reason = self.snes.getConvergedReason()
             for op in self.operators:
                 op.end_solve(reason > 0)
+        if reason <= 0:
+            self._stale = True
         return reason
 
     def solve(self) -> SolveReport:

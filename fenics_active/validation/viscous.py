@@ -289,10 +289,11 @@ def cortex_ring(
     on_step=None,
     max_dt=0.2,
     fixed_dt_until=0.0,
+    options=None,
 ):
     """Run until the furrow radius is below CORTEX["target"] R0 or t_end, with time steps
-    of ``dt`` up to ``fixed_dt_until`` and then growing up to ``max_dt``; returns (flow,
-    [`CortexState`, one per step and the start])."""
+    of ``dt`` up to ``fixed_dt_until`` and then growing up to ``max_dt`` (``options`` to the
+    flow's solver); returns (flow, [`CortexState`, one per step and the start])."""
     from fenics_active import compat
     from fenics_active.constraints import EnclosedVolume
     from fenics_active.patterns import Activity, Ring
@@ -319,6 +320,7 @@ def cortex_ring(
         constraints=[volume],
         max_dt=dt if fixed_dt_until > 0 else max_dt,
         mesh_motion=mesh_motion,
+        options=options,
     )
     history = []
     x = flow.x.x.array.reshape(-1, 3)
