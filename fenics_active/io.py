@@ -172,9 +172,7 @@ class FlowOutput:
         # viscous law with thickness-dependent coefficients is degree 146, whose projection
         # took 2.3 s per write on 1,246 cells (4.5 ms with the problem's degree 4)
         dx = flow.problem.measures.dx
-        self.projectors = [
-            fl.Projector(e, self.scalar, n, dx) for n, e in self.expressions.items()
-        ]
+        self.projectors = [fl.Projector(e, self.scalar, n, dx) for n, e in self.expressions.items()]
         self.displacement = dolfinx.fem.Function(self.vector, name="displacement")
         self.velocity = dolfinx.fem.Function(self.vector, name="velocity")
         self._start = dolfinx.fem.Function(self.vector)

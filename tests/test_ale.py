@@ -127,7 +127,7 @@ def test_a_kept_jacobian_reaches_the_same_flow_with_fewer_assemblies(comm):
                     assemble(A),
                 )
 
-        flow, history = viscous.cortex_ring(
+        _, history = viscous.cortex_ring(
             0.4, comm=comm, dt=0.05, t_end=0.2, fixed_dt_until=0.2, on_step=counted, options=options
         )
         runs.append((history[-1].furrow_radius, history[-1].pressure, count[0]))
