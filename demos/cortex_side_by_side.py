@@ -84,6 +84,7 @@ output = io.FlowOutput(
 rows = io.read_csv(out / "cortex_side_by_side.csv", comm) if args.restart else []
 if args.restart:
     flow.restart(out / "checkpoint")
+    rows = [row for row in rows if row["time"] <= flow.time + 1e-9]  # written after it
     say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
 t_setup = time.perf_counter() - t_start
 say(f"set up in {t_setup:.1f} s: {flow.problem.solver.dofs} dofs on {comm.size} rank(s)")
@@ -135,9 +136,31 @@ def record(entry=None):
 # another 0.1 R0.
 
 # %%
-if not args.restart:
+
+
+def keep_outline(outlines):
+    """Add the present outline and save them all (`outlines.npz`, written whole and renamed
+    into place, read back by `--restart`)."""
+    outlines.append((flow.time, outline()))
+    if comm.rank == 0:
+        part = out / "outlines.part.npz"
+        np.savez(
+            part,
+            times=[t for t, _ in outlines],
+            **{f"o{k}": xy for k, (_, xy) in enumerate(outlines)},
+        )
+        part.replace(out / "outlines.npz")
+
+
+if args.restart:
+    with np.load(out / "outlines.npz") as saved:
+        outlines = [
+            (t, saved[f"o{k}"]) for k, t in enumerate(saved["times"]) if t <= flow.time + 1e-9
+        ]
+else:
     record()
-outlines = [(rows[-1]["time"], outline())]
+    outlines = []
+    keep_outline(outlines)
 try:
     while flow.time < t_end - 1e-9 and rows[-1]["furrow_radius"] > ANCHOR_CORTEX["stop"]:
         entry = flow.step()
@@ -146,10 +169,12 @@ try:
             flow.checkpoint(out / "checkpoint")
             say(entry.line() + f", furrow radius {rows[-1]['furrow_radius']:.4f}")
         if rows[-1]["furrow_radius"] < 1.0 - 0.1 * len(outlines):
-            outlines.append((flow.time, outline()))
+            keep_outline(outlines)
 except (MeshQualityError, TimeStepError) as error:
     say(f"stopped: {error}")
-outlines.append((flow.time, outline()))
+if outlines[-1][0] < flow.time:
+    keep_outline(outlines)
+flow.checkpoint(out / "checkpoint")  # the end too: `--restart --t-end` goes on from here
 say(f"stopped at t = {flow.time:.3f}, furrow radius {rows[-1]['furrow_radius']:.4f}")
 
 # %% [markdown]
@@ -219,6 +244,8 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
         theirs["volume_over_sphere"] / theirs["volume_over_sphere"][0] - 1,
         t_star,
     )
+    cells = theirs["mesh_cells"][: their["steps"] + 1]
+    their["cells"] = (int(cells.min()), int(cells.max()))
     common = ours["time"][ours["time"] <= t_star + 1e-9]
     gap = np.abs(
         np.interp(common, ours["time"], ours["furrow_radius"])
@@ -240,7 +267,7 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
          f"{their['steps']}, {their['iterations']}"),
         ("largest volume change", f"{mine['volume']:.1e}", f"{their['volume']:.1e}"),
         ("unknowns, ranks", f"{int(ours['dofs'][0])} dofs, {comm.size}",
-         f"{int(theirs['mesh_cells'].min())}–{int(theirs['mesh_cells'].max())} cells, 1"),
+         f"{their['cells'][0]}–{their['cells'][1]} cells, 1"),
         ("largest radius difference to theirs", f"{gap.max():.2%} at t = "
          f"{common[np.argmax(gap)]:.2f}", ""),
         ("speed-up after the first step", f"{their['after_first'] / mine['after_first']:.1f}×",
@@ -277,16 +304,18 @@ if comm.rank == 0:
     axes[0].set_ylabel("y / R0 (division axis)")
     axes[0].set_title("the cell's outline (fenics_active)")
     axes[0].legend(fontsize=7, loc="upper right")
-    axes[1].plot(ours["time"], ours["furrow_radius"], label="fenics_active")
+    axes[1].plot(ours["time"], ours["furrow_radius"], color="C0", label="fenics_active")
     stop = ANCHOR_CORTEX["stop"]
     if theirs is not None:
-        axes[1].plot(theirs["t"], theirs["furrow_radius"], "--", label="active-viscous-shell")
+        axes[1].plot(
+            theirs["t"], theirs["furrow_radius"], "--", color="C1", label="active-viscous-shell"
+        )
         axes[2].plot(theirs["wall_s"] - theirs["wall_s"][0], theirs["furrow_radius"], "--",
-                     label="active-viscous-shell")  # fmt: skip
+                     color="C1", label="active-viscous-shell")  # fmt: skip
     if nematic is not None:
         axes[1].plot(nematic["t"], nematic["furrow_radius"], ":", color="grey",
                      label="active-viscous-shell with nematic order")  # fmt: skip
-    axes[2].plot(ours["solve_wall_s"], ours["furrow_radius"], label="fenics_active")
+    axes[2].plot(ours["solve_wall_s"], ours["furrow_radius"], color="C0", label="fenics_active")
     for ax in axes[1:]:
         ax.axhline(stop, color="k", lw=0.5)
         ax.set_ylabel("furrow radius / R0")

@@ -328,7 +328,10 @@ class Flow:
         self.history.append(record)
         # grow after easy steps, but not for the next 3 steps after a failure
         self._calm = 0 if halved else self._calm + 1
-        if report.iterations <= 4 and dt < self.max_dt and self._calm >= 3:
+        # easy: Newton in ≤ 4 iterations, or chord iterations on at most one fresh Jacobian
+        # (``jacobian_reuse``: there the iterations are many and cheap)
+        easy = report.iterations <= 4 if report.jacobians is None else report.jacobians <= 1
+        if easy and dt < self.max_dt and self._calm >= 3:
             self.dt.value = min(2 * dt, self.max_dt)
             self.u.x.array[:] *= float(self.dt.value) / dt
         if q < self.min_quality:

@@ -37,6 +37,14 @@ def prepare_folder(filename, comm: MPI.Comm) -> None:
         raise OutputError(error)
 
 
+def _last_time(filename) -> float:
+    """The largest <Time Value="..."> of an XDMF file (-inf if none)."""
+    import re
+
+    times = re.findall(r'<Time Value="([^"]+)"', pathlib.Path(filename).read_text())
+    return max((float(t) for t in times), default=-np.inf)
+
+
 class XDMFSeries:
     """An XDMF file holding the mesh once and a set of fields at each written time.
 
@@ -50,15 +58,22 @@ class XDMFSeries:
         starting a new one."""
         self.filename = pathlib.Path(filename)
         self.comm = mesh.comm
+        self.last = -np.inf  # the series' last time: a restart skips the times it has
         prepare_folder(self.filename, self.comm)
         if append:
             if not self.comm.bcast(self.filename.exists() if self.comm.rank == 0 else None):
                 raise OutputError(f"no series {self.filename} to continue (run without restart)")
+            self.last = self.comm.bcast(_last_time(self.filename) if self.comm.rank == 0 else None)
             return
         with dolfinx.io.XDMFFile(self.comm, str(self.filename), "w") as f:
             f.write_mesh(mesh)
 
     def write(self, fields, t: float) -> None:
+        """The fields at time t; a time the series already holds is skipped (a run restarted
+        from a checkpoint older than its last output: HDF5 refuses to write it twice)."""
+        if t <= self.last + 1e-12 * max(1.0, abs(t)):
+            return
+        self.last = t
         with dolfinx.io.XDMFFile(self.comm, str(self.filename), "a") as f:
             for field in fields:
                 f.write_function(field, t)

@@ -89,7 +89,7 @@ class NewtonSolver:
         reuse = options.pop("jacobian_reuse", getattr(self, "reuse", None))
         if reuse is not None and not 0 < reuse < 1:
             raise ValueError(f"jacobian_reuse must lie in (0, 1), got {reuse!r}")
-        self.reuse, self._stale = reuse, True
+        self.reuse, self._stale, self._jacobians = reuse, True, 0
         return options
 
     def _keeps_jacobian(self) -> bool:
@@ -184,6 +184,7 @@ class NewtonSolver:
             self._assemble_jacobian(A)
 
     def _assemble_jacobian(self, A):
+        self._jacobians += 1
         A.zeroEntries()
         compat.assemble_matrix(A, self.J, self.bcs)
         for op in self.operators:
@@ -238,6 +239,7 @@ class NewtonSolver:
 
     def solve(self) -> SolveReport:
         t0 = time.perf_counter()
+        self._jacobians = 0
         x = self._unknowns()
         mixed = [op for op in self.operators if op.mixed]
         start = x.copy() if mixed else None
@@ -267,4 +269,5 @@ class NewtonSolver:
             history=tuple(self._history),
             moved=iterations + abandoned > 0,
             abandoned=abandoned,
+            jacobians=self._jacobians if self.reuse is not None else None,
         )

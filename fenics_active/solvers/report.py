@@ -20,6 +20,7 @@ class SolveReport:
     history: tuple = ()  # |R_0|, |R_1|, ... of the SNES iterations
     moved: bool = True  # False: the initial state was already a solution, no step taken
     abandoned: int = 0  # iterations of a mixed Newton attempt given up (`NewtonSolver`)
+    jacobians: int | None = None  # Jacobians assembled (None: one per iteration)
 
     def line(self) -> str:
         state = "converged" if self.converged else f"DIVERGED ({reason_name(self.reason)})"
