@@ -300,6 +300,9 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
         for m, sigma in rates(dmu, modes + 6).items():
             if m in history:
                 history[m].append((dmu, sigma))
+    # σ at its round-off floor (1e-11 of σ's scale, measured) is zero: a secant step taken
+    # on it moves Δμ* at random (by up to 1.2e-5 of the smallest |Δμ*| = 0.014 on 2 ranks)
+    floor = 1e-10 * max(abs(s) for h in history.values() for _, s in h if np.isfinite(s))
     correction = np.inf
     for _ in range(sweeps):
         if correction < rtol:
@@ -309,8 +312,10 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
             (d0, s0), (d1, s1) = history[m][-2:]
             if not np.isfinite(s1):  # lost (not identified): its threshold stays NaN
                 continue
-            if s1 == s0 or (len(history[m]) > 2 and abs(d1 - d0) < rtol * abs(d1)):
+            if s1 == s0 or abs(s1) <= floor:
                 continue  # converged
+            if len(history[m]) > 2 and abs(d1 - d0) < rtol * abs(d1):
+                continue
             d2 = d1 - s1 * (d1 - d0) / (s1 - s0)
             # σ ≈ 0 now, among the nearest (with the translation and, at large q, the modes
             # whose thresholds crowd towards the bending limit)
