@@ -374,7 +374,7 @@ def _nonlinear_in_activity(law, state) -> bool:
 def _assemble_jacobian(problem) -> None:
     """The problem's Jacobian at its present u into ``problem.solver.A``."""
     solver = problem.solver
-    solver._jacobian(solver.snes, None, solver.A, solver.A)
+    solver._assemble_jacobian(solver.A)
 
 
 def _transpose_solver(problem):

@@ -102,7 +102,7 @@ def tangent(solver) -> PETSc.Mat:
             "area constraints: the bordered system's multipliers are not in the pencil)"
         )
     A = compat.create_matrix(solver.J)
-    solver._jacobian(None, None, A, A)
+    solver._assemble_jacobian(A)
     return A
 
 
