@@ -46,6 +46,21 @@ foreach(ranks "2;2" "2;1" "1;2")
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# a flow (the self-organised ring: ALE, a transported regulator, its volume held) killed two
+# steps past its checkpoint, restarted on the same and on another number of ranks: the rows
+# written after the checkpoint must come back once, the series must hold each time once
+foreach(ranks "2;2;1e-12" "2;1;1e-9")
+  list(GET ranks 0 before)
+  list(GET ranks 1 after)
+  list(GET ranks 2 rtol)
+  add_test(NAME demo-restart-flow-${before}-${after}
+           COMMAND ${PYTHON} scripts/kill_restart.py demos/self_organised_constriction.py
+                   --before ${before} --after ${after} --key time --column ring_radius
+                   --rows-past-checkpoint 2 --rtol ${rtol} --mpiexec ${MPIEXEC}
+                   --out ${CMAKE_BINARY_DIR}/demo-restart
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()
+
 # the validation registry at the issue's tolerances, on two ranks, with its JSON record
 add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
@@ -90,11 +105,12 @@ set(SPECTRA "stability-dispersion stability-active-sheet")  # one string: it goe
 add_test(NAME validate-ranks
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-# eigenvalues of the flat strips: small rates of a stiff pencil (the in-plane membrane is in
-# K) agree across rank counts to 2.5e-8 of their scale (round-off of 1e-11 in σ), and the
-# secant thresholds built on them to 4e-6; measured, so compared at 1e-5
+# eigenvalues of the flat strips: growth rates of a non-symmetric pencil agree across rank
+# counts to 1.4e-8 of their scale and the secant thresholds built on them to 5.6e-8
+# (measured, 1 and 2 ranks, since the pencil's K and D are taken from Jacobians 1e8 apart in
+# Δt: 1.8e-7 and 4e-6 before), so compared at 1e-6
 add_test(NAME validate-ranks-spectra
-         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-5 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-6 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})

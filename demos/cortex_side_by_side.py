@@ -78,13 +78,8 @@ flow, chemistry = cortex_octant.cortex_octant(
 thickness = chemistry["T"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)
-output = io.FlowOutput(
-    flow, out / "cortex_side_by_side.xdmf", extra={"thickness": thickness}, append=args.restart
-)
-rows = io.read_csv(out / "cortex_side_by_side.csv", comm) if args.restart else []
+output, rows = io.resume(flow, out, "cortex_side_by_side", args.restart, {"thickness": thickness})
 if args.restart:
-    flow.restart(out / "checkpoint")
-    rows = [row for row in rows if row["time"] <= flow.time + 1e-9]  # written after it
     say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
 t_setup = time.perf_counter() - t_start
 say(f"set up in {t_setup:.1f} s: {flow.problem.solver.dofs} dofs on {comm.size} rank(s)")

@@ -70,12 +70,8 @@ flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
 c = chemistry["c"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)
-output = io.FlowOutput(
-    flow, out / "self_organised_constriction.xdmf", extra={"regulator": c}, append=args.restart
-)
-rows = io.read_csv(out / "self_organised_constriction.csv", comm) if args.restart else []
+output, rows = io.resume(flow, out, "self_organised_constriction", args.restart, {"regulator": c})
 if args.restart:
-    flow.restart(out / "checkpoint")
     say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
 
 # %% [markdown]
@@ -145,14 +141,19 @@ def frame(label, centre):
     plotting.snapshot(
         flow.x, name, scalar=c, name="regulator", camera=camera, clim=REGULATOR, scalar_bar=False
     )
-    frames.append((name, label, flow.time))
+    frames.append((str(name), label, flow.time))
+    io.write_json(out / "frames.json", frames, comm)  # read back by `--restart`
 
 
 triggers = [
     ("regulator doubled", lambda r: r["regulator_max"] > 2.0),
     ("ring half contracted", lambda r: r["ring_radius"] < 0.6),
 ]
-if not args.restart:
+if args.restart:  # the frames up to the checkpoint, and the triggers not yet fired
+    frames = [tuple(f) for f in io.read_json(out / "frames.json", comm) if f[2] <= flow.time + 1e-9]
+    triggers = [t for t in triggers if not any(f[1].endswith(t[0]) for f in frames)]
+    centre = measures()["centre"]
+else:
     row, centre = record()
     frame("t = 0", centre)
 try:

@@ -164,6 +164,14 @@ def write_json(filename, data, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
     os.replace(part, path)
 
 
+def read_json(filename, comm: MPI.Comm = MPI.COMM_WORLD):
+    """What `write_json` wrote, on every rank (None if no file)."""
+    data = None
+    if comm.rank == 0 and pathlib.Path(filename).exists():
+        data = json.loads(pathlib.Path(filename).read_text())
+    return comm.bcast(data, root=0)
+
+
 class FlowOutput:
     """XDMF time series of a `dynamics.Flow`: the displacement x - X of the mesh (for
     ParaView's Warp By Vector), the velocity Δx/Δt, the mean curvature, the entropy production
@@ -201,3 +209,18 @@ class FlowOutput:
         self.velocity.x.array[:] /= float(self.flow.dt.value)
         out = [self.displacement, self.velocity]
         self.series.write(out + [project() for project in self.projectors], t)
+
+
+def resume(flow, out, name: str, restart: bool, extra=None, comm: MPI.Comm = MPI.COMM_WORLD):
+    """(output, rows) of a flow run writing ``name``.xdmf (`FlowOutput`) and ``name``.csv
+    in ``out``. A new run starts both afresh. With ``restart`` the flow goes back to its last
+    checkpoint (``out``/checkpoint), the series goes on after the times it holds, and the
+    rows are those up to the checkpoint's time: a killed run wrote rows after it, which the
+    restarted run writes again."""
+    out = pathlib.Path(out)
+    output = FlowOutput(flow, out / f"{name}.xdmf", extra=extra, append=restart)
+    if not restart:
+        return output, []
+    flow.restart(out / "checkpoint")
+    rows = read_csv(out / f"{name}.csv", comm)
+    return output, [row for row in rows if row["time"] <= flow.time + 1e-9]

@@ -10,8 +10,16 @@ affine in 1/Δt,
 
 K the stiffness of the elastic, tension and active terms (they see the position xⁿ + Δx)
 and D the dissipation of the rate terms (viscosities, frictions: Δx/Δt). Two assemblies of
-the flow's own Jacobian form, at Δt and 2Δt, give D = 2Δt (J(Δt) − J(2Δt)) and
-K = 2 J(2Δt) − J(Δt): no new form is compiled. Small perturbations x = x* + φ e^{σt} obey
+the flow's own Jacobian form, at Δt/M and MΔt (M = 10⁴), give
+
+    D = (J(Δt/M) − J(MΔt)) Δt / (M − 1/M),    K = J(MΔt) − D / (MΔt),
+
+exactly, and no new form is compiled. The pair is far apart on purpose: at Δt/M the
+dissipation dominates J and at MΔt the stiffness, so each of D and K comes out of a
+difference without cancellation. (Δt and 2Δt, the pair first used, gave D as the small
+difference of two matrices dominated by the stiff in-plane membrane of K: the S2 strip's
+rates carried a round-off of 1e-11, 2.5e-8 of their scale, and differed by as much between
+rank counts.) Small perturbations x = x* + φ e^{σt} obey
 D σ φ = −K φ, the generalised eigenproblem
 
     −K φ = σ D φ,
@@ -56,6 +64,7 @@ from fenics_active import compat
 from fenics_active.laws import combine
 
 _SOLVES = itertools.count()
+_PENCIL_SPREAD = 1e4  # M of `flow_pencil`: the two Δt of its Jacobians are M² apart
 
 
 def _slepc():
@@ -110,21 +119,19 @@ def flow_pencil(flow):
     """(K, D) of a `dynamics.Flow` at its present state (see the module docstring); the
     step displacement is set to zero and restored."""
     problem = flow.problem
-    saved, dt = problem.u.x.array.copy(), float(flow.dt.value)
+    saved, dt, M = problem.u.x.array.copy(), float(flow.dt.value), _PENCIL_SPREAD
     problem.u.x.array[:] = 0.0
     try:
-        J1 = tangent(problem.solver)
-        flow.dt.value = 2 * dt
-        J2 = tangent(problem.solver)
+        flow.dt.value = dt / M
+        D = tangent(problem.solver)  # J(Δt/M) = K + M D/Δt
+        flow.dt.value = dt * M
+        K = tangent(problem.solver)  # J(MΔt) = K + D/(MΔt)
     finally:
         flow.dt.value = dt
         problem.u.x.array[:] = saved
-    D = J1.copy()
-    D.axpy(-1.0, J2)
-    D.scale(2 * dt)
-    K = J2.copy()
-    K.scale(2.0)
-    K.axpy(-1.0, J1)
+    D.axpy(-1.0, K)
+    D.scale(dt / (M - 1 / M))
+    K.axpy(-1 / (M * dt), D)
     return K, D
 
 

@@ -6,7 +6,9 @@ alone (CTest `demo-restart-*`).
 
 1. the demo runs (``--quick``) to the end on ``--before`` ranks: the reference;
 2. it runs again and is killed (SIGKILL to its process group) as soon as its first
-   checkpoint is on disk, that is while it works on the next target;
+   checkpoint is on disk, that is while it works on the next target (or, with
+   ``--rows-past-checkpoint K``, once it has written K more CSV rows: a flow past its
+   checkpoint);
 3. it is restarted (``--restart``) on ``--after`` ranks and runs to the end.
 
 Passes if the restarted run's CSV has the reference's rows and its ``--column`` agrees to
@@ -56,6 +58,9 @@ def main():
     parser.add_argument("--key", required=True, help="the CSV column of the ramp parameter")
     parser.add_argument("--column", required=True, help="the CSV column compared")
     parser.add_argument("--rtol", type=float, default=1e-12)
+    parser.add_argument(
+        "--rows-past-checkpoint", type=int, default=0, help="kill once the CSV has this many more rows"
+    )
     parser.add_argument("--out", required=True)
     parser.add_argument("--mpiexec", default=os.environ.get("MPIEXEC", "mpirun"))
     args = parser.parse_args()
@@ -73,11 +78,18 @@ def main():
     checkpoint = out / "killed" / "checkpoint.npz"
     while not checkpoint.exists() and killed.poll() is None:
         time.sleep(0.01)
+    # a flow writes a row per step and a checkpoint every few steps: rows written after
+    # the checkpoint must not reappear twice in the restarted run's CSV
+    csv_path = out / "killed" / f"{name}.csv"
+    if args.rows_past_checkpoint:
+        target = len(rows(csv_path)) + args.rows_past_checkpoint
+        while killed.poll() is None and len(rows(csv_path)) < target:
+            time.sleep(0.01)
     if killed.poll() is not None:
-        sys.exit("the run ended before its first checkpoint: nothing was killed")
+        sys.exit("the run ended before it could be killed past its first checkpoint")
     os.killpg(killed.pid, signal.SIGKILL)
     killed.wait()
-    done = len(rows(out / "killed" / f"{name}.csv"))
+    done = len(rows(csv_path))
     print(f"killed with {done} target(s) done; restarting on {args.after} rank(s)")
     if run(demo(args.after, "killed", "--restart")).wait() != 0:
         sys.exit("the restarted run failed")

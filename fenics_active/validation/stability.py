@@ -300,7 +300,7 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
         for m, sigma in rates(dmu, modes + 6).items():
             if m in history:
                 history[m].append((dmu, sigma))
-    # σ at its round-off floor (1e-11 of σ's scale, measured) is zero: a secant step taken
+    # σ at its round-off floor (1e-10 of σ's scale) is zero: a secant step taken
     # on it moves Δμ* at random (by up to 1.2e-5 of the smallest |Δμ*| = 0.014 on 2 ranks)
     floor = 1e-10 * max(abs(s) for h in history.values() for _, s in h if np.isfinite(s))
     correction = np.inf
@@ -353,8 +353,8 @@ def stability_active_sheet(level: str):
     rows, correction, stats = activity_thresholds(modes, nx, 5 * np.pi, log)
     case = "stability-active-sheet"
     records = [record(case, f"threshold q={q:.3g}", v, ref, tol, stats) for q, v, ref in rows]
-    # the eigenvalues' round-off (1e-11 of σ's scale: K holds the stiff in-plane membrane)
-    # keeps the secant from settling below ~1e-6 of Δμ*
+    # the eigenvalues' round-off (the secant stops at σ's floor) keeps the last correction
+    # near 1e-9 of Δμ* (measured 9.7e-10)
     records.append(record(case, "last secant correction", correction, 0.0, 1e-5, stats, 1.0))
     return records
 
