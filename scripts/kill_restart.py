@@ -59,7 +59,10 @@ def main():
     parser.add_argument("--column", required=True, help="the CSV column compared")
     parser.add_argument("--rtol", type=float, default=1e-12)
     parser.add_argument(
-        "--rows-past-checkpoint", type=int, default=0, help="kill once the CSV has this many more rows"
+        "--rows-past-checkpoint",
+        type=int,
+        default=0,
+        help="kill once the CSV has this many more rows",
     )
     parser.add_argument("--out", required=True)
     parser.add_argument("--mpiexec", default=os.environ.get("MPIEXEC", "mpirun"))
