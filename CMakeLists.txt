@@ -96,19 +96,21 @@ add_test(NAME validate-hhj
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 # every case at its coarse level on 1, 2 and 3 ranks (3 oversubscribed): the records must
-# agree to 1e-8 of their scale (issue 11 asks 1e-9: measured, every record agrees to 5e-10
-# but the smallest growth rate of flat-elastic-dispersion, sigma = 0.0126 from a time
-# series, which differs by 2e-9 on 3 ranks); logs and JSON in build/ranks/
+# agree to 1e-8 of their scale (issue 11 asks 1e-9: measured, every record agrees to 1e-9
+# but two, at the round-off of their solves: the smallest growth rate of
+# flat-elastic-dispersion, sigma = 0.0126, 1.1e-9 to 1.9e-9, and the P3 pinched hemisphere
+# at R/t = 250, 4e-10 to 1.0e-9, which MUMPS' fill-reducing ordering alone moves by 2.9e-10
+# in serial); logs and JSON in build/ranks/
 set(FA ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active)
 set(RANKS_DIR ${CMAKE_BINARY_DIR}/ranks)
 set(SPECTRA "stability-dispersion stability-active-sheet")  # one string: it goes into bash -c
 add_test(NAME validate-ranks
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-# eigenvalues of the flat strips: growth rates of a non-symmetric pencil agree across rank
-# counts to 1.4e-8 of their scale and the secant thresholds built on them to 5.6e-8
-# (measured, 1 and 2 ranks, since the pencil's K and D are taken from Jacobians 1e8 apart in
-# Δt: 1.8e-7 and 4e-6 before), so compared at 1e-6
+# eigenvalues of the flat strips (non-symmetric pencils) and the secant thresholds built on
+# them: measured across rank counts, rates 1.4e-8 of their scale since stability.flow_pencil
+# takes K and D from Jacobians 1e8 apart in Δt (3.3e-7 with Δt and 2Δt), thresholds 3e-8 to
+# 6e-8 either way; compared at 1e-6
 add_test(NAME validate-ranks-spectra
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-6 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
