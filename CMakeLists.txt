@@ -49,14 +49,14 @@ endforeach()
 # a flow (the self-organised ring: ALE, a transported regulator, its volume held) killed two
 # steps past its checkpoint, restarted on the same and on another number of ranks: the rows
 # written after the checkpoint must come back once, the series must hold each time once
-foreach(ranks "2;2;1e-12" "2;1;1e-9")
+# (measured: ring radius 1.6e-15 from the uninterrupted run on 2 -> 2 ranks, 6.2e-14 on 2 -> 1)
+foreach(ranks "2;2" "2;1")
   list(GET ranks 0 before)
   list(GET ranks 1 after)
-  list(GET ranks 2 rtol)
   add_test(NAME demo-restart-flow-${before}-${after}
            COMMAND ${PYTHON} scripts/kill_restart.py demos/self_organised_constriction.py
                    --before ${before} --after ${after} --key time --column ring_radius
-                   --rows-past-checkpoint 2 --rtol ${rtol} --mpiexec ${MPIEXEC}
+                   --rows-past-checkpoint 2 --rtol 1e-12 --mpiexec ${MPIEXEC}
                    --out ${CMAKE_BINARY_DIR}/demo-restart
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
@@ -108,9 +108,9 @@ add_test(NAME validate-ranks
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # eigenvalues of the flat strips (non-symmetric pencils) and the secant thresholds built on
-# them: measured across rank counts, rates 1.4e-8 of their scale since stability.flow_pencil
-# takes K and D from Jacobians 1e8 apart in Δt (3.3e-7 with Δt and 2Δt), thresholds 3e-8 to
-# 6e-8 either way; compared at 1e-6
+# them, measured on 1, 2 and 3 ranks: rates 1.1e-7 of their scale since stability.flow_pencil
+# takes K and D from Jacobians 1e8 apart in Δt (3.3e-7 with Δt and 2Δt), thresholds 5.6e-8
+# (3.2e-8 before: not improved); compared at 1e-6
 add_test(NAME validate-ranks-spectra
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-6 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
