@@ -17,9 +17,10 @@ the flow's own Jacobian form, at Δt/M and MΔt (M = 10⁴), give
 exactly, and no new form is compiled. The pair is far apart on purpose: at Δt/M the
 dissipation dominates J and at MΔt the stiffness, so each of D and K comes out of a
 difference without cancellation. (Δt and 2Δt, the pair first used, gave D as the small
-difference of two matrices dominated by the stiff in-plane membrane of K: the S2 strip's
-rates carried a round-off of 1e-11, 2.5e-8 of their scale, and differed by as much between
-rank counts.) Small perturbations x = x* + φ e^{σt} obey
+difference of two matrices dominated by the stiff in-plane membrane of K: the coarse
+`stability-dispersion` rates differed by 3.3e-7 of their scale between 1, 2 and 3 ranks,
+1.1e-7 with this pair; what is left is the eigenproblem's own sensitivity.) Small
+perturbations x = x* + φ e^{σt} obey
 D σ φ = −K φ, the generalised eigenproblem
 
     −K φ = σ D φ,
