@@ -78,7 +78,14 @@ flow, chemistry = cortex_octant.cortex_octant(
 thickness = chemistry["T"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)
-output, rows = io.resume(flow, out, "cortex_side_by_side", args.restart, {"thickness": thickness})
+output, rows = io.resume(
+    flow,
+    out,
+    "cortex_side_by_side",
+    args.restart,
+    {"thickness": thickness},
+    needs=("outlines.npz",),
+)
 if args.restart:
     say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
 t_setup = time.perf_counter() - t_start

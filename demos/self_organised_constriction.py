@@ -70,7 +70,9 @@ flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
 c = chemistry["c"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)
-output, rows = io.resume(flow, out, "self_organised_constriction", args.restart, {"regulator": c})
+output, rows = io.resume(
+    flow, out, "self_organised_constriction", args.restart, {"regulator": c}, needs=("frames.json",)
+)
 if args.restart:
     say(f"restarted at t = {flow.time:.4g} (step {flow.steps})")
 

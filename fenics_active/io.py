@@ -211,16 +211,34 @@ class FlowOutput:
         self.series.write(out + [project() for project in self.projectors], t)
 
 
-def resume(flow, out, name: str, restart: bool, extra=None, comm: MPI.Comm = MPI.COMM_WORLD):
+def resume(
+    flow, out, name: str, restart: bool, extra=None, needs=(), comm: MPI.Comm = MPI.COMM_WORLD
+):
     """(output, rows) of a flow run writing ``name``.xdmf (`FlowOutput`) and ``name``.csv
     in ``out``. A new run starts both afresh. With ``restart`` the flow goes back to its last
     checkpoint (``out``/checkpoint), the series goes on after the times it holds, and the
     rows are those up to the checkpoint's time: a killed run wrote rows after it, which the
-    restarted run writes again."""
+    restarted run writes again. Before anything is read or written, a restart checks that
+    these files and ``needs`` (the caller's own, e.g. its frames) are all in ``out``, and
+    otherwise stops with `FileNotFoundError` naming the missing ones."""
     out = pathlib.Path(out)
+    if restart:
+        _check_restart_files(out, (f"{name}.xdmf", f"{name}.csv", "checkpoint.npz", *needs), comm)
     output = FlowOutput(flow, out / f"{name}.xdmf", extra=extra, append=restart)
     if not restart:
         return output, []
     flow.restart(out / "checkpoint")
     rows = read_csv(out / f"{name}.csv", comm)
     return output, [row for row in rows if row["time"] <= flow.time + 1e-9]
+
+
+def _check_restart_files(out: pathlib.Path, names, comm: MPI.Comm) -> None:
+    """FileNotFoundError naming the files of ``names`` missing in ``out`` (rank 0 looks)."""
+    missing = [n for n in names if not (out / n).exists()] if comm.rank == 0 else None
+    missing = comm.bcast(missing, root=0)
+    if missing:
+        raise FileNotFoundError(
+            f"cannot restart from {out}: {', '.join(missing)} missing (a run that never "
+            "reached its first checkpoint, another output folder, or one written by an "
+            "earlier version of the script); run without --restart to start afresh"
+        )

@@ -1,5 +1,7 @@
 """XDMF output is complete on disk after every step (ParaView can read it during a run)."""
 
+import pathlib
+
 import h5py
 import numpy as np
 import pytest
@@ -95,3 +97,17 @@ def test_a_restarted_series_continues_the_killed_one(comm, tmp_path_factory):
     comm.barrier()
     assert io.read_csv(f"{folder}/r.csv", comm) == [{"a": 0.5, "b": 2.0}, {"a": 1.0}]
     assert io.read_csv(f"{folder}/none.csv", comm) == []
+
+
+def test_a_restart_without_its_files_is_refused_before_anything_is_written(comm, tmp_path_factory):
+    """`io.resume` with ``restart`` names every file a restart needs that ``out`` lacks (the
+    series, the rows, the checkpoint, the caller's own, e.g. a demo's frames.json from a
+    version that did not write it) and touches nothing: the flow is not even looked at."""
+    folder = comm.bcast(str(tmp_path_factory.mktemp("resume")) if comm.rank == 0 else None)
+    io.write_csv(f"{folder}/run.csv", [{"time": 0.0}], comm)
+    comm.barrier()
+    missing = r"run\.xdmf, checkpoint\.npz, frames\.json missing"
+    with pytest.raises(FileNotFoundError, match=missing):
+        io.resume(None, folder, "run", True, needs=("frames.json",))
+    comm.barrier()
+    assert sorted(p.name for p in pathlib.Path(folder).iterdir()) == ["run.csv"]
