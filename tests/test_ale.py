@@ -137,3 +137,38 @@ def test_a_kept_jacobian_reaches_the_same_flow_with_fewer_assemblies(comm):
     assert n1 < n0
     with pytest.raises(ValueError, match="jacobian_reuse"):
         viscous.cortex_ring(0.4, comm=comm, t_end=0.0, options={"jacobian_reuse": 1.5})
+
+
+def test_a_kept_jacobian_that_makes_the_residual_grow_is_dropped(comm):
+    """With ``jacobian_reuse``, an iteration on a kept Jacobian that makes |R| grow ends the
+    attempt and the step starts again from the same state with a fresh Jacobian (counted in
+    the report's ``abandoned``), instead of going on from the grown iterate: here the kept
+    matrix is replaced by its negative after the first step, so its first iteration must
+    grow; the flow then ends where the run left alone does."""
+    runs = []
+    for poison in (False, True):
+        reports = []
+
+        def on_step(flow, state, poison=poison, reports=reports):
+            solver = flow.problem.solver
+            if flow.steps == 0:
+                solve = solver.solve
+                solver.solve = lambda: reports.append(solve()) or reports[-1]
+            if poison and flow.steps == 1:
+                solver.A.scale(-1.0)
+
+        _, history = viscous.cortex_ring(
+            0.4,
+            comm=comm,
+            dt=0.05,
+            t_end=0.1,
+            fixed_dt_until=0.1,
+            on_step=on_step,
+            options={"jacobian_reuse": 0.25},
+        )
+        runs.append((history[-1].furrow_radius, history[-1].pressure, reports))
+    (r0, p0, left_alone), (r1, p1, poisoned) = runs
+    assert [r.abandoned for r in left_alone] == [0, 0]
+    assert poisoned[0].abandoned == 0 and poisoned[1].abandoned >= 1
+    assert poisoned[1].converged and "abandoned attempt" in poisoned[1].line()
+    assert abs(r1 / r0 - 1) < 1e-8 and abs(p1 / p0 - 1) < 1e-8

@@ -126,7 +126,7 @@ def test_an_abandoned_mixed_attempt_is_retried_and_counted(comm):
     mixed, standard = reports
     assert mixed.converged and standard.converged and standard.abandoned == 0
     assert mixed.abandoned == 2 and mixed.iterations == standard.iterations + 2
-    assert "abandoned mixed attempt" in mixed.line()
+    assert "abandoned attempt" in mixed.line()
     assert np.abs(solutions[0] - solutions[1]).max() < 1e-10
 
 

@@ -55,7 +55,13 @@ class NewtonSolver:
     ``options["jacobian_reuse"] = ρ`` (not a PETSc option): keep the assembled Jacobian and
     its factorisation across iterations and solves until an iteration contracts |R| by less
     than ρ, then assemble afresh (a chord method with refreshes when it slows). For flows
-    whose matrix changes little from step to step (`validation.cortex_octant`).
+    whose matrix changes little from step to step (`validation.cortex_octant`). An iteration
+    on a Jacobian kept from an earlier solve that makes |R| grow ends the attempt: the solve
+    starts again from the same state with a fresh Jacobian (counted in ``abandoned``); one
+    assembled in the same attempt is only refreshed. Continuing from the grown
+    iterate was what failed: in the cortex octant at t = 5.26 a matrix kept from earlier
+    steps took |R| from 0.45 to 0.57, and Newton from there, refreshing at every iteration,
+    diverged to 1e27 in 25 iterations, so the step was halved.
     """
 
     def __init__(
@@ -90,14 +96,15 @@ class NewtonSolver:
         if reuse is not None and not 0 < reuse < 1:
             raise ValueError(f"jacobian_reuse must lie in (0, 1), got {reuse!r}")
         self.reuse, self._stale, self._jacobians = reuse, True, 0
+        self._kept = self._fresh = False
         return options
 
     def _keeps_jacobian(self) -> bool:
-        """True where the last Jacobian serves this iteration too (``jacobian_reuse``)."""
-        if self.reuse is None or self._stale:
-            self._stale = False
-            return False
-        return True
+        """True where the last Jacobian serves this iteration too (``jacobian_reuse``);
+        remembered in ``_kept`` for the iteration's convergence test."""
+        self._kept = self.reuse is not None and not self._stale
+        self._stale = False
+        return self._kept
 
     def _watch_residuals(self):
         self._history = []
@@ -119,6 +126,9 @@ class NewtonSolver:
             self._r1 = fnorm
         if self.reuse is not None and it > 0 and fnorm > self.reuse * self._last:
             self._stale = True  # the kept Jacobian has stopped contracting: assemble anew
+        # a matrix kept from an earlier solve made |R| grow: start again (`solve`); one
+        # assembled in this attempt is refreshed instead (the contraction test above)
+        grew_on_old = it > 0 and self._kept and not self._fresh and fnorm > self._last
         self._last = fnorm
         if not np.isfinite(fnorm):
             return reason.DIVERGED_FNORM_NAN
@@ -135,6 +145,9 @@ class NewtonSolver:
         newton = snes.getType() in _NEWTON_TYPES
         if newton and it > 0 and 0 < step <= stol * xnorm and fnorm <= (self.scale or self._r0):
             return reason.CONVERGED_SNORM_RELATIVE
+        if grew_on_old:
+            self._refused = True
+            return reason.DIVERGED_DTOL
         if it >= max_it:
             return reason.DIVERGED_MAX_IT
         return reason.CONVERGED_ITERATING
@@ -185,6 +198,7 @@ class NewtonSolver:
 
     def _assemble_jacobian(self, A):
         self._jacobians += 1
+        self._fresh = True  # assembled in this attempt
         A.zeroEntries()
         compat.assemble_matrix(A, self.J, self.bcs)
         for op in self.operators:
@@ -225,6 +239,7 @@ class NewtonSolver:
     def _attempt(self, x) -> int:
         """One SNES solve from x (the operators told where it starts and ends): its reason."""
         self._history.clear()
+        self._refused = self._fresh = False
         for op in self.operators:
             op.begin_solve()
         try:
@@ -242,11 +257,15 @@ class NewtonSolver:
         self._jacobians = 0
         x = self._unknowns()
         mixed = [op for op in self.operators if op.mixed]
-        start = x.copy() if mixed else None
+        start = x.copy() if mixed or self.reuse is not None else None
         self._guard = bool(mixed)
         reason, abandoned = self._attempt(x), 0
-        if reason <= 0 and mixed:
+        if reason <= 0 and self._refused:  # a kept Jacobian made |R| grow: a fresh one
             abandoned = self.snes.getIterationNumber()
+            start.copy(x)
+            reason = self._attempt(x)
+        if reason <= 0 and mixed:
+            abandoned += self.snes.getIterationNumber()
             start.copy(x)
             self._guard = False
             for op in mixed:

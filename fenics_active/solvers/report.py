@@ -19,7 +19,7 @@ class SolveReport:
     reason: int
     history: tuple = ()  # |R_0|, |R_1|, ... of the SNES iterations
     moved: bool = True  # False: the initial state was already a solution, no step taken
-    abandoned: int = 0  # iterations of a mixed Newton attempt given up (`NewtonSolver`)
+    abandoned: int = 0  # iterations of attempts given up and started again (`NewtonSolver`)
     jacobians: int | None = None  # Jacobians assembled (None: one per iteration)
 
     def line(self) -> str:
@@ -28,7 +28,7 @@ class SolveReport:
             state = "did not move: no Newton step (the initial residual is exactly zero)"
         start = f" from |R0| = {self.history[0]:.2e}" if self.history else ""
         if self.abandoned:
-            start += f" ({self.abandoned} of the iterations in an abandoned mixed attempt)"
+            start += f" ({self.abandoned} of the iterations in an abandoned attempt)"
         return (
             f"{state} in {self.iterations} SNES iterations, |R| = {self.residual:.3e}{start}, "
             f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"
