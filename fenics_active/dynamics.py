@@ -118,7 +118,7 @@ class Flow:
         self.min_quality = min_quality
         self.time, self.steps = 0.0, 0
         self._calm = 3  # steps since the last halving of dt
-        self._force = 0.0  # the largest |R| at the start of a step so far (`step`)
+        self._force = 0.0  # the largest `force_imbalance` so far (`step`)
         self._quality = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
         self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
         self.history: list[StepRecord] = []
@@ -273,18 +273,30 @@ class Flow:
         local = self._quality.x.array.min() if self._quality.x.array.size else 1.0
         return self.x.function_space.mesh.comm.allreduce(float(local), op=MPI.MIN)
 
+    def force_imbalance(self) -> float:
+        """|R| of the present state with no motion (Δx = 0): the forces that drive the step,
+        the scale of its convergence test. Not |R| at the step's predictor (the last Δx),
+        which measures the guess: in the cortex octant, where the nodes slide, it was 0.42
+        at t = 5.2 against forces of 0.10, and as the largest so far it loosened the
+        tolerance a hundredfold (1.05 by t = 5.9, from 1.05e-2 at the start)."""
+        saved = self.u.x.array.copy()
+        self.u.x.array[:] = 0.0
+        imbalance = self.problem.solver.residual_norm()
+        self.u.x.array[:] = saved
+        return imbalance
+
     def step(self, log=None) -> StepRecord:
         """One step of the current dt (halved on failure); x advances by Δx."""
         t0 = time.perf_counter()
         solver, dt = self.problem.solver, float(self.dt.value)
         first_dt, previous = dt, solver.save()
         halved = False
+        # rtol refers to the largest force imbalance of the run so far: near a steady state
+        # |R_0| falls towards round-off, and rtol |R_0| below the floor (measured: 1e-8 of
+        # |R_0| = 1.2e-5 against a floor of 3e-13) failed every step
+        self._force = max(self._force, self.force_imbalance())
+        solver.scale = self._force
         while True:
-            # rtol refers to the largest force imbalance of the run so far: near a steady
-            # state |R_0| falls towards round-off, and rtol |R_0| below the floor (measured:
-            # 1e-8 of |R_0| = 1.2e-5 against a floor of 3e-13) failed every step
-            self._force = max(self._force, solver.residual_norm())
-            solver.scale = self._force
             report = self.problem.solve()
             if report.converged:
                 break

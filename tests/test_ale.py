@@ -172,3 +172,25 @@ def test_a_kept_jacobian_that_makes_the_residual_grow_is_dropped(comm):
     assert poisoned[0].abandoned == 0 and poisoned[1].abandoned >= 1
     assert poisoned[1].converged and "abandoned attempt" in poisoned[1].line()
     assert abs(r1 / r0 - 1) < 1e-8 and abs(p1 / p0 - 1) < 1e-8
+
+
+def test_a_flow_step_is_converged_relative_to_its_forces_not_its_guess(comm):
+    """The step's rtol refers to the largest force imbalance of the run (|R| at Δx = 0,
+    `Flow.force_imbalance`), not to |R| at the predictor: a predictor made 100 times too
+    large after the first step leaves the scale where the forces put it, and the step is
+    still solved to 1e-8 of it."""
+    imbalances, guesses = [], []
+
+    def on_step(flow, state):
+        imbalances.append(flow.force_imbalance())
+        if flow.steps == 1:
+            flow.u.x.array[:] *= 100.0
+            guesses.append(flow.problem.solver.residual_norm())
+
+    flow, _ = viscous.cortex_ring(
+        0.4, comm=comm, dt=0.05, t_end=0.1, fixed_dt_until=0.1, on_step=on_step
+    )
+    solver = flow.problem.solver
+    assert solver.scale == pytest.approx(max(imbalances[:-1]), rel=1e-12)
+    assert guesses[0] > 10 * solver.scale
+    assert flow.history[-1].residual <= 1e-8 * solver.scale
