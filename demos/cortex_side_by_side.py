@@ -66,10 +66,11 @@ h_scale, t_end = (2.0, 0.1) if args.quick else (1.0, args.t_end)
 # ## The scene
 # Their mesh (gmsh, sizes 0.1 at the pole and 0.04 on the rim: 1,246 second-order cells
 # here), their coefficients (`ANCHOR_CORTEX`), a fixed time step. The Newton matrix is
-# reused across iterations and steps until it has served 20 iterations
-# (`cortex_octant.REUSED_JACOBIAN`): the flow changes the matrix little from one step to
-# the next, so the chord iterations converge to the same tolerance at a fraction of the
-# cost of assembling it every time.
+# reused across iterations and steps (`cortex_octant.REUSED_JACOBIAN`) until an iteration
+# contracts the residual by less than 4, and a matrix kept from earlier steps that makes
+# the residual grow is dropped and the step started again with a fresh one: the flow
+# changes the matrix little from one step to the next, so the chord iterations converge to
+# the same tolerance at a fraction of the cost of assembling it every time.
 
 # %%
 flow, chemistry = cortex_octant.cortex_octant(
