@@ -108,11 +108,13 @@ add_test(NAME validate-ranks
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # eigenvalues of the flat strips (non-symmetric pencils) and the secant thresholds built on
-# them, measured on 1, 2 and 3 ranks: rates 1.1e-7 of their scale since stability.flow_pencil
-# takes K and D from Jacobians 1e8 apart in Δt (3.3e-7 with Δt and 2Δt), thresholds 5.6e-8
-# (3.2e-8 before: not improved); compared at 1e-6
+# them, on 1, 2 and 3 ranks: to 1e-9 of their scale plus each value's round-off resolution
+# (`stability.solve_pencil(..., resolution=True)`: the first-order change of σ under unit
+# round-off in every entry of K and D). The stiff pencil resolves its slow rates coarsely:
+# 1.1e-8 absolute on the coarse S2 strip (up to 3.6e-6 of a threshold's scale), and the
+# ranks differ by at most 0.28 of it (1.1e-7 of the scale before this was measured, at 1e-6)
 add_test(NAME validate-ranks-spectra
-         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-6 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-9 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})

@@ -19,7 +19,8 @@ dissipation dominates J and at MΔt the stiffness, so each of D and K comes out 
 difference without cancellation. (Δt and 2Δt, the pair first used, gave D as the small
 difference of two matrices dominated by the stiff in-plane membrane of K: the coarse
 `stability-dispersion` rates differed by 3.3e-7 of their scale between 1, 2 and 3 ranks,
-1.1e-7 with this pair; what is left is the eigenproblem's own sensitivity.) Small
+1.1e-7 with this pair; what is left is the eigenproblem's own sensitivity, which
+`solve_pencil` measures on request: see "Resolution" below.) Small
 perturbations x = x* + φ e^{σt} obey
 D σ φ = −K φ, the generalised eigenproblem
 
@@ -43,6 +44,16 @@ linear in the load, u = λ u₁) K(λ) is the problem's Jacobian at u = λ u₁ 
 its O(λ) part is the geometric stiffness of the prebuckling stress plus the initial-
 displacement stiffness, which changes the load by the relative order of the prebuckling
 strain (stated with each case).
+
+**Resolution.** A pencil whose K is stiff resolves its slow eigenvalues only to u σ_max in
+absolute terms (u the unit round-off, σ_max of the order of the stiffest finite rate): on
+the S2 strip (bending rows of K 7e4, friction rows of D 2e-3) every slow σ, 0.003 to 11,
+moves by about 1e-9 when K and D are assembled in another order, on another rank count or
+factorised with another fill-reducing ordering, and the strip's free translation, σ = 0
+exactly, comes out as 2.6e-9. `solve_pencil(..., resolution=True)` returns for each
+eigenvalue the first-order bound ρ of that change (its docstring), from the left
+eigenvectors of a two-sided solve; validation records carry it and `validation.compare`
+allows it across rank counts.
 
 Eigenvalues are returned sorted by distance to the target; `write_modes` writes the
 leading modes (real parts) as displacement fields to XDMF. No eigenvalue needs a new form:
@@ -91,6 +102,7 @@ class Spectrum:
     wall_s: float
     iterations: int
     residuals: np.ndarray  # backward errors |Aφ − λBφ| / ((|A| + |λ||B|) |φ|)
+    resolution: np.ndarray | None = None  # round-off sensitivities (`solve_pencil`)
 
     def line(self) -> str:
         lead = ", ".join(f"{v.real:.6g}{v.imag:+.2g}j" for v in self.values[:4])
@@ -136,12 +148,12 @@ def flow_pencil(flow):
     return K, D
 
 
-def growth_rates(flow, n=10, target=0.0, tol=1e-12) -> Spectrum:
+def growth_rates(flow, n=10, target=0.0, tol=1e-12, resolution=False) -> Spectrum:
     """The ``n`` growth rates σ of small perturbations of the flow's present state nearest
-    ``target`` (−K φ = σ D φ), with their modes."""
+    ``target`` (−K φ = σ D φ), with their modes (``resolution``: as in `solve_pencil`)."""
     K, D = flow_pencil(flow)
     K.scale(-1.0)
-    return solve_pencil(K, D, n, target, tol)
+    return solve_pencil(K, D, n, target, tol, resolution)
 
 
 def geometric_stiffness(problem, laws=None) -> PETSc.Mat:
@@ -175,8 +187,21 @@ def critical_factors(K0, K1, n=6, target=0.0, tol=1e-12) -> Spectrum:
     return solve_pencil(K0, B, n, target, tol)
 
 
-def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
-    """A φ = λ B φ for the ``n`` eigenvalues nearest ``target`` (shift-and-invert, MUMPS)."""
+def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
+    """A φ = λ B φ for the ``n`` eigenvalues nearest ``target`` (shift-and-invert, MUMPS).
+
+    ``resolution``: also the left eigenvectors ψ (two-sided Krylov–Schur) and, per
+    eigenvalue, its round-off sensitivity
+
+        ρ = u (|ψ|ᵀ|A||φ| + |λ| |ψ|ᵀ|B||φ|) / |ψᴴBφ|,   u = 2⁻⁵³,
+
+    the first-order change of λ when every entry of A and B is perturbed by its unit
+    round-off (Higham, *Accuracy and Stability of Numerical Algorithms*, §7.2's componentwise
+    condition carried to the pencil): the absolute digits of λ that double precision can
+    resolve. A stiff pencil resolves its small eigenvalues coarsely: on the S2 strip
+    (K's bending rows 7e4 against D's friction 2e-3) ρ ≈ 1e-8 for every σ, from 0.003 to 11,
+    and a different assembly order (another rank count) or fill-reducing ordering moves σ
+    by 1e-9."""
     SLEPc = _slepc()
     t0 = MPI.Wtime()
     eps = SLEPc.EPS().create(A.getComm())
@@ -185,6 +210,7 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
     eps.setDimensions(nev=n, ncv=max(2 * n + 16, 32))  # a wider basis: fewer restarts
     eps.setTolerances(tol, 500)
     eps.setTarget(target)
+    eps.setTwoSided(resolution)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
@@ -224,6 +250,9 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
         vectors.append(vr)
         residuals.append(eps.computeError(i, SLEPc.EPS.ErrorType.BACKWARD))
     order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
+    rho = None
+    if resolution:
+        rho = _sensitivities(eps, order, A, B, values)
     return Spectrum(
         values=np.array(values)[order],
         vectors=[vectors[i] for i in order],
@@ -232,7 +261,44 @@ def solve_pencil(A, B, n, target, tol=1e-12) -> Spectrum:
         wall_s=MPI.Wtime() - t0,
         iterations=eps.getIterationNumber(),
         residuals=np.array(residuals)[order],
+        resolution=rho,
     )
+
+
+def _absolute(M) -> PETSc.Mat:
+    """|M| entrywise, in M's layout."""
+    rows, cols, vals = M.getValuesCSR()
+    out = M.duplicate(copy=True)
+    out.setValuesCSR(rows, cols, np.abs(vals))
+    out.assemble()
+    return out
+
+
+def _sensitivities(eps, indices, A, B, values) -> np.ndarray:
+    """ρ of the eigenpairs ``indices`` of a two-sided solve (`solve_pencil`), complex
+    pairs too."""
+    absA, absB = _absolute(A), _absolute(B)
+    vr, vi = A.createVecs()
+    wr, wi = A.createVecs()
+    phi, psi, work = vr.duplicate(), wr.duplicate(), A.createVecLeft()
+
+    def form(M, left, right):  # leftᵀ M right
+        M.mult(right, work)
+        return left.dot(work)
+
+    rho = []
+    for i in indices:
+        eps.getEigenpair(i, vr, vi)
+        eps.getLeftEigenvector(i, wr, wi)
+        phi.array[:] = np.hypot(vr.array, vi.array)
+        psi.array[:] = np.hypot(wr.array, wi.array)
+        re = form(B, wr, vr) + form(B, wi, vi)
+        im = form(B, wr, vi) - form(B, wi, vr)
+        bound = form(absA, psi, phi) + abs(values[i]) * form(absB, psi, phi)
+        rho.append(np.finfo(float).eps / 2 * bound / abs(complex(re, im)))
+    for M in (absA, absB):
+        M.destroy()
+    return np.array(rho)
 
 
 def as_function(vector, V, name="mode") -> dolfinx.fem.Function:

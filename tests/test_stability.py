@@ -73,6 +73,29 @@ def test_critical_factors_of_a_diagonal_pencil():
         stability.solve_pencil(_diagonal([1.0, 2.0]), _diagonal([1.0, 1.0]), 3, 0.0)
 
 
+def test_resolution_of_a_diagonal_pencil_is_its_round_off():
+    """A = diag(a), B = diag(b): λ = a/b, ψ = φ = e_i, so ρ = u (|a| + |λ||b|)/|b| = 2u|λ|
+    exactly (`stability.solve_pencil`)."""
+    A, B = _diagonal([1.0, -3.0, 8.0]), _diagonal([2.0, 1.0, 0.5])
+    spectrum = stability.solve_pencil(A, B, 3, 0.1, resolution=True)
+    u = np.finfo(float).eps / 2
+    assert np.allclose(spectrum.values.real, [0.5, -3.0, 16.0])
+    assert np.allclose(spectrum.resolution, 2 * u * np.abs(spectrum.values), rtol=1e-12)
+    assert stability.solve_pencil(A, B, 3, 0.1).resolution is None
+
+
+def test_the_strips_exact_zero_rate_lies_within_its_resolution(strip):
+    """The free vertical translation of the S2 strip has σ = 0 exactly; computed, it is
+    round-off of the stiff pencil's size, and within the resolution ρ that the spectrum
+    states for it (ρ is the same for every slow mode: the bending rows of K dominate)."""
+    spectrum = stability.growth_rates(strip.flow, n=4, target=-0.01, resolution=True)
+    zero = int(np.argmin(np.abs(spectrum.values)))
+    value, rho = abs(spectrum.values[zero]), spectrum.resolution[zero]
+    assert 0 < value <= rho
+    assert rho < 1e-6 * np.abs(spectrum.values).max()  # …and far below the modes' rates
+    assert np.all(spectrum.resolution > 1e3 * np.finfo(float).eps * np.abs(spectrum.values))
+
+
 def test_geometric_stiffness_of_a_uniform_tension(strip):
     """K_σ[w, w] = ζΔμ ∫ |∇w|² dS on the flat S2 strip at rest, whose only tension is the
     uniform active ζΔμ; a law without tension is refused."""

@@ -32,6 +32,9 @@ class Record:
     ranks: int
     snes_iterations: int
     wall_s: float
+    # the value's absolute round-off sensitivity where the case measures it (eigenvalues:
+    # `stability.solve_pencil`); `compare` allows it on top of its rtol
+    resolution: float = 0.0
 
 
 def register(name: str):
@@ -42,8 +45,9 @@ def register(name: str):
     return decorate
 
 
-def record(case, quantity, value, reference, tolerance, run, scale=None) -> Record:
-    """A Record; the relative error is |value - reference| / scale (default |reference|)."""
+def record(case, quantity, value, reference, tolerance, run, scale=None, resolution=0.0) -> Record:
+    """A Record; the relative error is |value - reference| / scale (default |reference|);
+    ``resolution``: the value's round-off sensitivity, where measured (`Record`)."""
     scale = abs(reference) if scale is None else scale
     err = abs(value - reference) / scale
     return Record(
@@ -58,6 +62,7 @@ def record(case, quantity, value, reference, tolerance, run, scale=None) -> Reco
         run.ranks,
         run.iterations,
         run.wall_s,
+        float(resolution),
     )
 
 
@@ -170,23 +175,27 @@ def _scale(r: dict) -> float:
 
 def compare(files, rtol: float = 1e-9, log=print) -> int:
     """0 if every record of the first JSON file (`validate --json`) has the same value in
-    every other file to ``rtol`` of its scale (`_scale`), and the same records exist in
-    all; 1 otherwise. Prints the largest difference per case and the ranks of each file."""
+    every other file to ``rtol`` of its scale (`_scale`) plus the larger of the two
+    records' round-off resolutions (`Record.resolution`: 0 where not measured), and the
+    same records exist in all; 1 otherwise. Prints the largest difference per case (over
+    the scale) and the ranks of each file, and how many records needed their resolution."""
     import json
     import pathlib
 
     runs = [json.loads(pathlib.Path(f).read_text()) for f in files]
     keyed = [{(r["case"], r["quantity"]): r for r in run} for run in runs]
-    first, failed, worst = keyed[0], [], {}
+    first, failed, worst, resolved = keyed[0], [], {}, 0
     for other, name in zip(keyed[1:], files[1:], strict=True):
         missing = set(first) ^ set(other)
         if missing:
             failed.append(f"{name}: records differ from {files[0]}: {sorted(missing)[:3]}")
         for key in set(first) & set(other):
             a, b = first[key], other[key]
-            diff = abs(a["value"] - b["value"]) / _scale(a)
-            worst[key[0]] = max(worst.get(key[0], 0.0), diff)
-            if not diff <= rtol:
+            gap, scale = abs(a["value"] - b["value"]), _scale(a)
+            allowed = max(a.get("resolution", 0.0), b.get("resolution", 0.0))
+            worst[key[0]] = max(worst.get(key[0], 0.0), gap / scale)
+            resolved += rtol * scale < gap <= rtol * scale + allowed
+            if not gap <= rtol * scale + allowed:
                 failed.append(f"{key[0]} / {key[1]}: {a['value']!r} vs {b['value']!r} ({name})")
     ranks = ", ".join(
         f"{f}: {run[0]['ranks'] if run else '?'} ranks" for f, run in zip(files, runs, strict=True)
@@ -194,6 +203,8 @@ def compare(files, rtol: float = 1e-9, log=print) -> int:
     log(f"compared {len(first)} records ({ranks})")
     for case, diff in sorted(worst.items()):
         log(f"  {case:<24} largest relative difference {diff:.2e}")
+    if resolved:
+        log(f"  {resolved} comparisons beyond {rtol:g} of the scale, within the resolution")
     for line in failed:
         log("DIFFERS " + line)
     log(f"{'agree' if not failed else 'differ'} to {rtol:g}")

@@ -101,15 +101,18 @@ class Strip:
         self._x = V.tabulate_dof_coordinates()[: V.dofmap.index_map.size_local, 0]
         self.comm = comm
 
-    def rates(self, modes, count=None) -> dict:
+    def rates(self, modes, count=None, resolution=False) -> dict:
         """{m: σ} of the first ``modes`` modes among the ``count`` (default modes + 6) rates
-        nearest `BESIDE_ZERO` (elastic strips: no neutral cluster)."""
+        nearest `BESIDE_ZERO` (elastic strips: no neutral cluster); with ``resolution``
+        {m: (σ, its round-off sensitivity)} (`stability.solve_pencil`)."""
         wanted, found = self.modes(modes), {}
-        spectrum = stability.growth_rates(self.flow, n=count or modes + 6, target=BESIDE_ZERO)
-        for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
+        n = count or modes + 6
+        spectrum = stability.growth_rates(self.flow, n, BESIDE_ZERO, resolution=resolution)
+        rho = spectrum.resolution if resolution else [None] * len(spectrum.values)
+        for value, vector, r in zip(spectrum.values, spectrum.vectors, rho, strict=True):
             m = self.identify(vector, int(wanted[-1]) + 10)
             if m in wanted and m not in found:
-                found[m] = value.real
+                found[m] = (value.real, r) if resolution else value.real
         return found
 
     def _pin(self, pinned):
@@ -163,22 +166,24 @@ def _terms(kind, q, dmu):
 
 
 def _shifted(strip, K, D, count, target, m, top, log):
-    """σ of mode m among the ``count`` eigenvalues of −Kφ = σDφ nearest ``target``, or
-    None (not identified, or SLEPc did not converge)."""
+    """(σ, its round-off sensitivity) of mode m among the ``count`` eigenvalues of
+    −Kφ = σDφ nearest ``target``, or None (not identified, or SLEPc did not converge)."""
     try:
-        spectrum = stability.solve_pencil(K, D, count, target)
+        spectrum = stability.solve_pencil(K, D, count, target, resolution=True)
     except RuntimeError as err:
         log and log(f"  q = {strip.wavenumber(m):.3g}: {err}")
         return None
-    for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
+    for value, vector, rho in zip(
+        spectrum.values, spectrum.vectors, spectrum.resolution, strict=True
+    ):
         if strip.identify(vector, top) == m:
-            return value.real
+            return value.real, rho
     return None
 
 
 def dispersion(kind, dmu, modes, nx, length, log=None):
-    """[(q, computed σ, formula σ, scale)] for the first ``modes`` height modes of the
-    strip at activity ``dmu``, and the RunStats."""
+    """[(q, computed σ, formula σ, scale, σ's round-off sensitivity)] for the first
+    ``modes`` height modes of the strip at activity ``dmu``, and the RunStats."""
     exact = fluid_rate if kind == "fluid" else elastic_rate
     stats = RunStats()
     strip = Strip(kind, length, nx, dmu)
@@ -186,22 +191,23 @@ def dispersion(kind, dmu, modes, nx, length, log=None):
     found, wanted = {}, strip.modes(modes)
     top = int(wanted[-1]) + 10  # the cosines an eigenvector is compared with
     if kind == "elastic":  # no neutral cluster: one spectrum about 0 holds every mode
-        found = strip.rates(modes)
+        found = strip.rates(modes, resolution=True)
     else:  # one shift per mode, at its formula value (module docstring)
         K, D = stability.flow_pencil(strip.flow)
         K.scale(-1.0)
         for m in wanted:
             target = exact(strip.wavenumber(m), dmu)
             for count in NEAREST:  # few first (fast), more where the band crowds the mode
-                sigma = _shifted(strip, K, D, count, target, m, top, log)
-                if sigma is not None:
-                    found[m] = sigma
+                shifted = _shifted(strip, K, D, count, target, m, top, log)
+                if shifted is not None:
+                    found[m] = shifted
                     break
     stats.stop()
     rows = []
     for m in wanted:
         q = strip.wavenumber(m)
-        rows.append((q, found.get(m, np.nan), exact(q, dmu), _terms(kind, q, dmu)))
+        sigma, rho = found.get(m, (np.nan, 0.0))
+        rows.append((q, sigma, exact(q, dmu), _terms(kind, q, dmu), rho))
     if log:
         count = f"{len(found)} of {len(rows)}"
         log(f"  {kind} Δμ = {dmu}: {count} modes identified, {stats.wall_s:.2f} s")
@@ -233,12 +239,12 @@ def stability_dispersion(level: str):
         for name, dmu in regimes:
             nx = round(cells * length / np.pi)
             rows, stats = dispersion(kind, dmu, modes, nx, length, log)
-            for q, value, exact, scale in rows:
+            for q, value, exact, scale, rho in rows:
                 if np.isnan(value):  # not identified: counted below, not compared
                     continue
                 quantity = f"{kind} sigma {name} q={q:.3g}"
                 records.append(
-                    record("stability-dispersion", quantity, value, exact, tol, stats, scale)
+                    record("stability-dispersion", quantity, value, exact, tol, stats, scale, rho)
                 )
             missing = sum(np.isnan(r[1]) for r in rows)
             least = modes - 4
@@ -267,14 +273,15 @@ def _at_most(case, quantity, count, limit, stats):
 
 
 def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
-    """[(q, computed Δμ*, formula Δμ*)] of the S2 strip, the last secant correction
-    (relative) and the RunStats. At the flat state the flow's stiffness is affine in Δμ
-    (the active terms are linear in it), K(Δμ) = K₀ + Δμ K₁, and D does not depend on it:
-    three assemblies give every pencil −K(Δμ) φ = σ D φ. The σ of a mode is nearly but not
-    exactly affine in Δμ (the in-plane relaxation: 3e-3 over Δμ ∈ [−1, 1]), so each mode's
-    σ = 0 is found by secant steps on its own eigenvalue from Δμ = 0 and 1. (The direct
-    pencil K₀ φ = −Δμ K₁ φ has no friction in it: the free vertical translation makes it
-    singular, and pinning one node puts a family of perturbed modes among the thresholds.)"""
+    """[(q, computed Δμ*, formula Δμ*, Δμ*'s round-off sensitivity)] of the S2 strip, the last
+    secant correction (relative) and the RunStats. At the flat state the flow's stiffness is
+    affine in Δμ (the active terms are linear in it), K(Δμ) = K₀ + Δμ K₁, and D does not
+    depend on it: three assemblies give every pencil −K(Δμ) φ = σ D φ. The σ of a mode is
+    nearly but not exactly affine in Δμ (the in-plane relaxation: 3e-3 over Δμ ∈ [−1, 1]),
+    so each mode's σ = 0 is found by secant steps on its own eigenvalue from Δμ = 0 and 1.
+    (The direct pencil K₀ φ = −Δμ K₁ φ has no friction in it: the free vertical translation
+    makes it singular, and pinning one node puts a family of perturbed modes among the
+    thresholds.)"""
     stats = RunStats()
     strip = Strip("elastic", length, nx)
     stats.dofs = strip.flow.problem.solver.dofs
@@ -288,28 +295,30 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
         A = K0.copy()
         A.axpy(dmu, K1)
         A.scale(-1.0)
-        spectrum = stability.solve_pencil(A, D, count, BESIDE_ZERO)
+        spectrum = stability.solve_pencil(A, D, count, BESIDE_ZERO, resolution=True)
         found = {}
-        for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
+        for value, vector, rho in zip(
+            spectrum.values, spectrum.vectors, spectrum.resolution, strict=True
+        ):
             m = strip.identify(vector, wanted[-1] + 10)
-            found.setdefault(m, value.real)
+            found.setdefault(m, (value.real, rho))
         return found
 
-    history = {m: [] for m in wanted}  # (Δμ, σ) per mode
+    history = {m: [] for m in wanted}  # (Δμ, σ, σ's round-off sensitivity) per mode
     for dmu in (0.0, 1.0):
-        for m, sigma in rates(dmu, modes + 6).items():
+        for m, (sigma, rho) in rates(dmu, modes + 6).items():
             if m in history:
-                history[m].append((dmu, sigma))
+                history[m].append((dmu, sigma, rho))
     # σ at its round-off floor (1e-10 of σ's scale) is zero: a secant step taken
     # on it moves Δμ* at random (by up to 1.2e-5 of the smallest |Δμ*| = 0.014 on 2 ranks)
-    floor = 1e-10 * max(abs(s) for h in history.values() for _, s in h if np.isfinite(s))
+    floor = 1e-10 * max(abs(s) for h in history.values() for _, s, _ in h if np.isfinite(s))
     correction = np.inf
     for _ in range(sweeps):
         if correction < rtol:
             break
         correction = 0.0
         for m in wanted:
-            (d0, s0), (d1, s1) = history[m][-2:]
+            (d0, s0, _), (d1, s1, _) = history[m][-2:]
             if not np.isfinite(s1):  # lost (not identified): its threshold stays NaN
                 continue
             if s1 == s0 or abs(s1) <= floor:
@@ -319,7 +328,7 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
             d2 = d1 - s1 * (d1 - d0) / (s1 - s0)
             # σ ≈ 0 now, among the nearest (with the translation and, at large q, the modes
             # whose thresholds crowd towards the bending limit)
-            history[m].append((d2, rates(d2, 12).get(m, np.nan)))
+            history[m].append((d2, *rates(d2, 12).get(m, (np.nan, 0.0))))
             correction = max(correction, abs(d2 - d1) / abs(d2))
     stats.stop()
     if log:
@@ -327,8 +336,10 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
         log(f"  {len(wanted)} thresholds, {change}, {stats.wall_s:.1f} s")
     rows = []
     for m in wanted:
-        q, (dmu, sigma) = strip.wavenumber(m), history[m][-1]
-        rows.append((q, dmu if np.isfinite(sigma) else np.nan, _threshold(q)))
+        q, (d0, s0, _), (dmu, sigma, rho) = strip.wavenumber(m), *history[m][-2:]
+        # σ's sensitivity carried to Δμ* through the secant's slope dσ/dΔμ
+        slope = abs((sigma - s0) / (dmu - d0)) if dmu != d0 else np.nan
+        rows.append((q, dmu if np.isfinite(sigma) else np.nan, _threshold(q), rho / slope))
     return rows, correction, stats
 
 
@@ -352,7 +363,10 @@ def stability_active_sheet(level: str):
     log = solvers.root_print(MPI.COMM_WORLD)
     rows, correction, stats = activity_thresholds(modes, nx, 5 * np.pi, log)
     case = "stability-active-sheet"
-    records = [record(case, f"threshold q={q:.3g}", v, ref, tol, stats) for q, v, ref in rows]
+    records = [
+        record(case, f"threshold q={q:.3g}", v, ref, tol, stats, resolution=rho)
+        for q, v, ref, rho in rows
+    ]
     # the eigenvalues' round-off (the secant stops at σ's floor) keeps the last correction
     # near 1e-9 of Δμ* (measured 9.7e-10)
     records.append(record(case, "last secant correction", correction, 0.0, 1e-5, stats, 1.0))
