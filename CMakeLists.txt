@@ -111,8 +111,8 @@ add_test(NAME validate-ranks
 # them, on 1, 2 and 3 ranks: to 1e-9 of their scale plus each value's round-off resolution
 # (`stability.solve_pencil(..., resolution=True)`: the first-order change of σ under unit
 # round-off in every entry of K and D). The stiff pencil resolves its slow rates coarsely:
-# 1.1e-8 absolute on the coarse S2 strip (up to 3.6e-6 of a threshold's scale), and the
-# ranks differ by at most 0.28 of it (1.1e-7 of the scale before this was measured, at 1e-6)
+# 1.1e-8 absolute on the coarse S2 strip, up to 5.6e-6 of a value's scale, and the ranks
+# differ by at most 0.31 of it (1.1e-7 of the scale; compared at 1e-6 before it was measured)
 add_test(NAME validate-ranks-spectra
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-9 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -51,9 +51,10 @@ the S2 strip (bending rows of K 7e4, friction rows of D 2e-3) every slow σ, 0.0
 moves by about 1e-9 when K and D are assembled in another order, on another rank count or
 factorised with another fill-reducing ordering, and the strip's free translation, σ = 0
 exactly, comes out as 2.6e-9. `solve_pencil(..., resolution=True)` returns for each
-eigenvalue the first-order bound ρ of that change (its docstring), from the left
-eigenvectors of a two-sided solve; validation records carry it and `validation.compare`
-allows it across rank counts.
+eigenvalue the first-order bound ρ of that change (its docstring), from its left
+eigenvector (`sensitivity`; two-sided Krylov–Schur was tried and fails on the fluid strip
+in SLEPc 3.18: "invalid permutation due to a 2x2 block"); validation records carry it and
+`validation.compare` allows it across rank counts.
 
 Eigenvalues are returned sorted by distance to the target; `write_modes` writes the
 leading modes (real parts) as displacement fields to XDMF. No eigenvalue needs a new form:
@@ -190,8 +191,7 @@ def critical_factors(K0, K1, n=6, target=0.0, tol=1e-12) -> Spectrum:
 def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     """A φ = λ B φ for the ``n`` eigenvalues nearest ``target`` (shift-and-invert, MUMPS).
 
-    ``resolution``: also the left eigenvectors ψ (two-sided Krylov–Schur) and, per
-    eigenvalue, its round-off sensitivity
+    ``resolution``: also, per eigenvalue, its round-off sensitivity (`sensitivity`)
 
         ρ = u (|ψ|ᵀ|A||φ| + |λ| |ψ|ᵀ|B||φ|) / |ψᴴBφ|,   u = 2⁻⁵³,
 
@@ -210,7 +210,6 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     eps.setDimensions(nev=n, ncv=max(2 * n + 16, 32))  # a wider basis: fewer restarts
     eps.setTolerances(tol, 500)
     eps.setTarget(target)
-    eps.setTwoSided(resolution)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
@@ -252,7 +251,7 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
     rho = None
     if resolution:
-        rho = _sensitivities(eps, order, A, B, values)
+        rho = np.array([sensitivity(A, B, values[i], vectors[i]) for i in order])
     return Spectrum(
         values=np.array(values)[order],
         vectors=[vectors[i] for i in order],
@@ -274,31 +273,57 @@ def _absolute(M) -> PETSc.Mat:
     return out
 
 
-def _sensitivities(eps, indices, A, B, values) -> np.ndarray:
-    """ρ of the eigenpairs ``indices`` of a two-sided solve (`solve_pencil`), complex
-    pairs too."""
-    absA, absB = _absolute(A), _absolute(B)
-    vr, vi = A.createVecs()
-    wr, wi = A.createVecs()
-    phi, psi, work = vr.duplicate(), wr.duplicate(), A.createVecLeft()
+def sensitivity(A, B, value, vector) -> float:
+    """ρ of one eigenpair (λ, φ) of A φ = λ B φ (`solve_pencil`); NaN for a complex λ. The
+    left eigenvector ψ is taken by two steps of inverse iteration on (A − λ̃B)ᵀ from φ, with
+    λ̃ a relative 1e-8 beside λ (MUMPS' transposed solve): a few digits of ψ are all ρ needs."""
+    if abs(complex(value).imag) > 0:
+        return np.nan
+    lam = complex(value).real
+    C = A.copy()
+    C.axpy(-(lam + 1e-8 * max(abs(lam), 1.0)), B)
+    ksp = _lu(C)
+    psi, rhs, work = vector.duplicate(), vector.copy(), vector.duplicate()
+    for _ in range(2):
+        ksp.solveTranspose(rhs, psi)
+        psi.scale(1.0 / psi.norm())
+        psi.copy(rhs)
+    ksp.destroy()
+    C.destroy()
 
     def form(M, left, right):  # leftᵀ M right
         M.mult(right, work)
         return left.dot(work)
 
-    rho = []
-    for i in indices:
-        eps.getEigenpair(i, vr, vi)
-        eps.getLeftEigenvector(i, wr, wi)
-        phi.array[:] = np.hypot(vr.array, vi.array)
-        psi.array[:] = np.hypot(wr.array, wi.array)
-        re = form(B, wr, vr) + form(B, wi, vi)
-        im = form(B, wr, vi) - form(B, wi, vr)
-        bound = form(absA, psi, phi) + abs(values[i]) * form(absB, psi, phi)
-        rho.append(np.finfo(float).eps / 2 * bound / abs(complex(re, im)))
+    bilinear = form(B, psi, vector)
+    absA, absB = _absolute(A), _absolute(B)
+    psi.abs()
+    phi = vector.copy()
+    phi.abs()
+    bound = form(absA, psi, phi) + abs(lam) * form(absB, psi, phi)
     for M in (absA, absB):
         M.destroy()
-    return np.array(rho)
+    return float(np.finfo(float).eps / 2 * bound / abs(bilinear))
+
+
+def _lu(C) -> PETSc.KSP:
+    """A MUMPS LU of C with the workspace of `solve_pencil`, its options under a prefix of
+    its own (removed again)."""
+    ksp = PETSc.KSP().create(C.getComm())
+    ksp.setOperators(C)
+    ksp.setType("preonly")
+    ksp.getPC().setType("lu")
+    ksp.getPC().setFactorSolverType("mumps")
+    prefix = f"fa_stability_{next(_SOLVES)}_"
+    ksp.setOptionsPrefix(prefix)
+    options = PETSc.Options()
+    options[f"{prefix}mat_mumps_icntl_14"] = 400
+    try:
+        ksp.setFromOptions()
+        ksp.setUp()
+    finally:
+        options.delValue(f"{prefix}mat_mumps_icntl_14")
+    return ksp
 
 
 def as_function(vector, V, name="mode") -> dolfinx.fem.Function:

@@ -169,15 +169,13 @@ def _shifted(strip, K, D, count, target, m, top, log):
     """(σ, its round-off sensitivity) of mode m among the ``count`` eigenvalues of
     −Kφ = σDφ nearest ``target``, or None (not identified, or SLEPc did not converge)."""
     try:
-        spectrum = stability.solve_pencil(K, D, count, target, resolution=True)
+        spectrum = stability.solve_pencil(K, D, count, target)
     except RuntimeError as err:
         log and log(f"  q = {strip.wavenumber(m):.3g}: {err}")
         return None
-    for value, vector, rho in zip(
-        spectrum.values, spectrum.vectors, spectrum.resolution, strict=True
-    ):
+    for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
         if strip.identify(vector, top) == m:
-            return value.real, rho
+            return value.real, stability.sensitivity(K, D, value, vector)
     return None
 
 
@@ -291,24 +289,23 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
     K1.axpy(-1.0, K0)
     wanted = [int(m) for m in strip.modes(modes)]
 
-    def rates(dmu, count):
+    def rates(dmu, count, modes):
+        """{m: (σ, its round-off sensitivity)} of the identified ``modes`` at Δμ."""
         A = K0.copy()
         A.axpy(dmu, K1)
         A.scale(-1.0)
-        spectrum = stability.solve_pencil(A, D, count, BESIDE_ZERO, resolution=True)
+        spectrum = stability.solve_pencil(A, D, count, BESIDE_ZERO)
         found = {}
-        for value, vector, rho in zip(
-            spectrum.values, spectrum.vectors, spectrum.resolution, strict=True
-        ):
+        for value, vector in zip(spectrum.values, spectrum.vectors, strict=True):
             m = strip.identify(vector, wanted[-1] + 10)
-            found.setdefault(m, (value.real, rho))
+            if m in modes and m not in found:
+                found[m] = (value.real, stability.sensitivity(A, D, value, vector))
         return found
 
     history = {m: [] for m in wanted}  # (Δμ, σ, σ's round-off sensitivity) per mode
     for dmu in (0.0, 1.0):
-        for m, (sigma, rho) in rates(dmu, modes + 6).items():
-            if m in history:
-                history[m].append((dmu, sigma, rho))
+        for m, (sigma, rho) in rates(dmu, modes + 6, wanted).items():
+            history[m].append((dmu, sigma, rho))
     # σ at its round-off floor (1e-10 of σ's scale) is zero: a secant step taken
     # on it moves Δμ* at random (by up to 1.2e-5 of the smallest |Δμ*| = 0.014 on 2 ranks)
     floor = 1e-10 * max(abs(s) for h in history.values() for _, s, _ in h if np.isfinite(s))
@@ -328,7 +325,7 @@ def activity_thresholds(modes, nx, length, log=None, sweeps=8, rtol=1e-9):
             d2 = d1 - s1 * (d1 - d0) / (s1 - s0)
             # σ ≈ 0 now, among the nearest (with the translation and, at large q, the modes
             # whose thresholds crowd towards the bending limit)
-            history[m].append((d2, *rates(d2, 12).get(m, (np.nan, 0.0))))
+            history[m].append((d2, *rates(d2, 12, (m,)).get(m, (np.nan, 0.0))))
             correction = max(correction, abs(d2 - d1) / abs(d2))
     stats.stop()
     if log:
