@@ -96,16 +96,17 @@ add_test(NAME validate-hhj
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 # every case at its coarse level on 1, 2 and 3 ranks (3 oversubscribed): the records must
-# agree to 1e-8 of their scale (issue 11 asks 1e-9: measured, every record agrees to 1e-9
-# but two, at the round-off of their solves: the smallest growth rate of
-# flat-elastic-dispersion, sigma = 0.0126, 1.1e-9 to 1.9e-9, and the P3 pinched hemisphere
-# at R/t = 250, 4e-10 to 1.0e-9, which MUMPS' fill-reducing ordering alone moves by 2.9e-10
-# in serial); logs and JSON in build/ranks/
+# agree to 1e-9 of their scale plus the value's round-off resolution where the case states
+# one (`Record.resolution`): the one-step growth rates of flat-*-dispersion, whose smallest
+# (sigma = 0.0126) the ranks move by 1.6e-9 of itself, as rounding the positions once more
+# does (tests/test_viscous.py); the rest within 7.1e-10 (helfrich-bending; the P3 pinched
+# hemisphere 6.5e-10, which MUMPS' fill-reducing ordering alone moves by 2.9e-10 in
+# serial); logs and JSON in build/ranks/
 set(FA ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active)
 set(RANKS_DIR ${CMAKE_BINARY_DIR}/ranks)
 set(SPECTRA "stability-dispersion stability-active-sheet")  # one string: it goes into bash -c
 add_test(NAME validate-ranks
-         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-8 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/coarse-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse --skip ${SPECTRA} --json ${RANKS_DIR}/coarse-$n.json > ${RANKS_DIR}/coarse-$n.log 2>&1; done; ${FA} compare --rtol 1e-9 ${RANKS_DIR}/coarse-1.json ${RANKS_DIR}/coarse-2.json ${RANKS_DIR}/coarse-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 # eigenvalues of the flat strips (non-symmetric pencils) and the secant thresholds built on
 # them, on 1, 2 and 3 ranks: to 1e-9 of their scale plus each value's round-off resolution

@@ -274,36 +274,49 @@ def _absolute(M) -> PETSc.Mat:
 
 
 def sensitivity(A, B, value, vector) -> float:
-    """ρ of one eigenpair (λ, φ) of A φ = λ B φ (`solve_pencil`); NaN for a complex λ. The
-    left eigenvector ψ is taken by two steps of inverse iteration on (A − λ̃B)ᵀ from φ, with
-    λ̃ a relative 1e-8 beside λ (MUMPS' transposed solve): a few digits of ψ are all ρ needs."""
+    """ρ of one eigenpair (λ, φ) of A φ = λ B φ (`solve_pencil`); NaN for a complex λ."""
     if abs(complex(value).imag) > 0:
         return np.nan
     lam = complex(value).real
+    psi = left_vector(A, B, lam, vector)
+    bilinear = bilinear_form(B, psi, vector)
+    psi.abs()
+    phi = vector.copy()
+    phi.abs()
+    bound = absolute_form(A, psi, phi) + abs(lam) * absolute_form(B, psi, phi)
+    return float(np.finfo(float).eps / 2 * bound / abs(bilinear))
+
+
+def left_vector(A, B, value: float, vector) -> PETSc.Vec:
+    """The left eigenvector ψ (ψᵀA = λψᵀB, |ψ| = 1) of the real eigenpair (λ, φ): two steps
+    of inverse iteration on (A − λ̃B)ᵀ from φ, λ̃ a relative 1e-8 beside λ (MUMPS'
+    transposed solve); a few digits of ψ are all a sensitivity needs."""
     C = A.copy()
-    C.axpy(-(lam + 1e-8 * max(abs(lam), 1.0)), B)
+    C.axpy(-(value + 1e-8 * max(abs(value), 1.0)), B)
     ksp = _lu(C)
-    psi, rhs, work = vector.duplicate(), vector.copy(), vector.duplicate()
+    psi, rhs = vector.duplicate(), vector.copy()
     for _ in range(2):
         ksp.solveTranspose(rhs, psi)
         psi.scale(1.0 / psi.norm())
         psi.copy(rhs)
     ksp.destroy()
     C.destroy()
+    return psi
 
-    def form(M, left, right):  # leftᵀ M right
-        M.mult(right, work)
-        return left.dot(work)
 
-    bilinear = form(B, psi, vector)
-    absA, absB = _absolute(A), _absolute(B)
-    psi.abs()
-    phi = vector.copy()
-    phi.abs()
-    bound = form(absA, psi, phi) + abs(lam) * form(absB, psi, phi)
-    for M in (absA, absB):
-        M.destroy()
-    return float(np.finfo(float).eps / 2 * bound / abs(bilinear))
+def bilinear_form(M, left, right) -> float:
+    """leftᵀ M right."""
+    work = M.createVecLeft()
+    M.mult(right, work)
+    return left.dot(work)
+
+
+def absolute_form(M, left, right) -> float:
+    """leftᵀ |M| right, |M| entrywise."""
+    absolute = _absolute(M)
+    value = bilinear_form(absolute, left, right)
+    absolute.destroy()
+    return value
 
 
 def _lu(C) -> PETSc.KSP:

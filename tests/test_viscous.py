@@ -302,3 +302,25 @@ def test_fluid_edge_penalty_has_no_memory_of_the_first_mesh(comm):
     assert has_2kappa(fluid.problem.smooth_bending_scale())
     elastic = viscous.ModeRun("elastic", 1.5, 4, 0.05, comm=comm).flow
     assert elastic.problem.bending_scale() != 0
+
+
+def test_a_growth_rates_resolution_bounds_rounding_its_positions():
+    """`ModeRun.resolution` bounds the change of the step's σ when every position is rounded
+    once more (each coordinate moved by its unit round-off, of either sign), and the bound
+    is far below σ itself: the record of flat-elastic-dispersion whose ranks differ most."""
+    run = viscous.ModeRun("elastic", 0.6, 32, 1e-3, dmu=-0.5)
+    sigma, _, _ = run.rate(-0.5)
+    rho = run.resolution(sigma)
+    reset, u = run.flow.reset, np.finfo(float).eps / 2
+    signs = np.random.default_rng(7).choice([-1.0, 1.0], size=run.flow.x.x.array.size)
+
+    def reset_and_round():
+        reset()
+        run.flow.x.x.array[:] *= 1 + u * signs
+
+    run.flow.reset = reset_and_round
+    rounded, _, _ = run.rate(-0.5)
+    run.flow.reset = reset
+    print(f"σ = {sigma:.12g}, rounded {rounded:.12g}, ρ = {rho:.2e}")
+    assert 0 < abs(rounded - sigma) <= rho
+    assert rho < 1e-6 * abs(sigma)

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from mpi4py import MPI
 
-from fenics_active import fields, solvers
+from fenics_active import compat, fields, solvers, stability
 from fenics_active.boundary import Pinned, Symmetry
 from fenics_active.dynamics import Flow
 from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
@@ -150,6 +150,36 @@ class ModeRun:
         a1 = self.amplitude()
         return (a1 - a0) / (rec.dt * a1), np.log(a1 / a0) / rec.dt, rec.iterations
 
+    def resolution(self, sigma) -> float:
+        """The change of the step's σ that rounding the positions x can cause, to first
+        order: the step solves (K + D/Δt) Δx = −R(x) with R's error δR = K δx,
+        |δx| ≤ u|x|, and with the mode's left and right eigenvectors ψ, φ (−Kφ = σDφ, φ of
+        unit amplitude; `stability.left_vector`) its amplitude moves by
+        δa = −Δt ψᵀδR / ((1 − σΔt) ψᵀDφ), so
+
+            ρ = u |ψ|ᵀ|K||x| / (|1 − σΔt| |a₁| |ψᵀDφ|).
+
+        The amplitude is 1e-3 L and grows by |σ|Δt of itself in a step of positions of
+        size L: on the coarse S2 strip ρ ≈ 1e-7 of σ (measured gaps between 1 and 3 ranks
+        up to 0.025 ρ). Call after `rate`, at the state it reached."""
+        K, D = stability.flow_pencil(self.flow)
+        K.scale(-1.0)
+        spectrum = stability.solve_pencil(K, D, 1, sigma)
+        value, phi = spectrum.values[0].real, spectrum.vectors[0]
+        mode = stability.as_function(phi, self.flow.problem.V)  # φ over its largest entry
+        z = [fields.evaluate(mode, (x, self.W / 2, 0.0))[2] for x in (0.0, self.L)]
+        peak = self.flow.problem.V.mesh.comm.allreduce(np.abs(phi.array).max(initial=0.0), MPI.MAX)
+        amplitude = (z[0] - z[1]) / 2 * peak
+        psi = stability.left_vector(K, D, value, phi)
+        dissipation = abs(stability.bilinear_form(D, psi, phi) / amplitude)
+        psi.abs()
+        x = compat.petsc_vec(self.flow.x).copy()
+        x.abs()
+        stiffness = stability.absolute_form(K, psi, x)
+        dt, a1 = float(self.flow.dt.value), abs(self.amplitude())
+        u = np.finfo(float).eps / 2
+        return float(u * stiffness / (abs(1 - sigma * dt) * a1 * dissipation))
+
 
 def _bisect(run, lo, hi, rtol, stats):
     """Δμ in [lo, hi] where the numerical σ changes sign, to rtol of the bracket end."""
@@ -182,7 +212,9 @@ def _dispersion(kind, level, regimes, thresholds, exact, tol, dt=0.01, cells=(16
             stats.iterations, stats.dofs = its, run.flow.problem.solver.dofs
             stats.stop()
             log(f"  {name}: q = {q}, Δμ = {dmu}: σ = {sigma:.6g} (exact {exact(q, dmu):.6g})")
-            records.append(record(case, f"sigma {name} q={q:g}", sigma, exact(q, dmu), tol, stats))
+            rho = run.resolution(sigma)
+            quantity, reference = f"sigma {name} q={q:g}", exact(q, dmu)
+            records.append(record(case, quantity, sigma, reference, tol, stats, resolution=rho))
     for name, q, lo, hi, root in thresholds:
         stats = RunStats()
         run = ModeRun(kind, q, nx, dt)
