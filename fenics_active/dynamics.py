@@ -8,6 +8,18 @@ After a converged step x^{n+1} = x^n + Δx: material points ride on the mesh nod
 (``mesh_motion="lagrangian"``), or, with ``mesh_motion="ale"``, the nodes then slide
 tangentially to keep the triangles well shaped (`ale.TangentialSmoothing`; fluid laws only).
 
+Under ALE the edge kinks' change over a step (the bending viscosities' edge penalty,
+`forms`) is measured from the surface *before* the last slide, x_L^n = x^{n-1} + Δx,
+not from the slid x^n (``kink_reference``). A slide moves nodes in their tangent planes
+and puts them back on the surface to second order with a projected curvature, which
+changes each edge's kink a little (≈ 0.01° per step on the cortex octant); measured from
+the slid surface, that change became the next step's reference and nothing undid it: the
+kinks grew steadily (cortex octant, Δt = 0.02: median rms kink 0.008° at t = 0, 0.35° at
+t = 1, 2.1° at t = 3.6, the largest 42° at t = 5, while a Lagrangian run kept 0.02°), the
+cells then degraded and the answer depended on Δt (a slide per step: twice the slides at
+half the step). Measured from x_L^n the penalty returns each kink to its value before the
+slide within the next step.
+
 Concentration fields (`chemistry.Chemistry`, ``chemistry=``) are advanced after each
 converged mechanical step with that step's flow, remapped after an ALE slide, and saved in
 the checkpoints (staggered: the mechanics of a step sees the concentrations at its start).
@@ -97,6 +109,9 @@ class Flow:
         if initial is not None:  # start away from the rest surface, x(0) = initial(X)
             self.x.interpolate(initial)
         self.x_start = self.x.copy()
+        # under ALE, the surface of the last step before its nodes slid: the kinks' change
+        # over a step is measured from it (`forms`; the module docstring)
+        self._x_lagrangian = self.x.copy() if mesh_motion == "ale" else None
         self.dt = dolfinx.fem.Constant(mesh, dolfinx.default_scalar_type(dt))
         self._dt0 = float(dt)
         self.problem = ShellProblem(
@@ -110,6 +125,7 @@ class Flow:
             constraints=constraints,
             reference=self.x,
             rest=self.x0,
+            kink_reference=self._x_lagrangian,
             dt=self.dt,
         )
         self.problem.set_load_factor(1.0)
@@ -136,7 +152,6 @@ class Flow:
             raise ValueError(
                 f"the species are of degree {self.chemistry.degree}, the flow of degree {degree}"
             )
-        self._x_lagrangian = self.x.copy() if self.smoothing is not None else None
         self.chemistry.bind(
             self.problem, self._x_lagrangian, self.x if self.smoothing is not None else None
         )
@@ -202,6 +217,8 @@ class Flow:
         they are)."""
         self.dt.value = self._dt0
         self.x.x.array[:] = self.x_start.x.array
+        if self._x_lagrangian is not None:
+            self._x_lagrangian.x.array[:] = self.x_start.x.array
         self.u.x.array[:] = 0.0
         self.problem.solver.anchor(False)
         self.time, self.steps, self.history, self._calm = 0.0, 0, [], 3
@@ -231,7 +248,8 @@ class Flow:
 
     def _state(self) -> dict:
         chemistry = {} if self.chemistry is None else self.chemistry.functions()
-        return {"x": self.x, "start": self.x_start, "step": self.u, **chemistry}
+        ale = {} if self._x_lagrangian is None else {"lagrangian": self._x_lagrangian}
+        return {"x": self.x, "start": self.x_start, "step": self.u, **ale, **chemistry}
 
     def restart(self, path) -> None:
         """Continue from a `checkpoint` written by a run of the same set-up, on any number of
@@ -315,8 +333,7 @@ class Flow:
         self.x.x.array[:] += self.u.x.array
         solver.anchor(False)  # the reference moved: no linearisation carries over
         if self.smoothing is not None:
-            if self.chemistry is not None:
-                self._x_lagrangian.x.array[:] = self.x.x.array
+            self._x_lagrangian.x.array[:] = self.x.x.array
             self.smoothing.apply()
             if self.chemistry is not None:
                 self.chemistry.remap(log)

@@ -162,7 +162,7 @@ class InteriorPenalty:
             )
         angle = edge_angle(cur, N)
         jump = angle - edge_angle(state.rest, N)
-        rate = None if D_rate is None else angle - edge_angle(state.ref, N)
+        rate = None if D_rate is None else angle - edge_angle(state.kink_ref, N)
         h, a = ((f("+") + f("-")) / 2 for f in self._sizes())
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
@@ -183,7 +183,7 @@ class InteriorPenalty:
         jump = angle - angle_between(state.rest.n, target(state.rest), tau0)
         rate = None
         if D_rate is not None:
-            rate = angle - angle_between(state.ref.n, target(state.ref), tau0)
+            rate = angle - angle_between(state.kink_ref.n, target(state.kink_ref), tau0)
         h, a = self._sizes()
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)

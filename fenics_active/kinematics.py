@@ -45,7 +45,9 @@ class ShellState:
     Three configurations, all on the same mesh (the parameter domain):
     - ``ref``: the start of the solve, x0 = X (``X``, default the mesh position);
     - ``cur``: x = X + u;
-    - ``rest``: the stress-free surface of elastic laws (default ``ref``).
+    - ``rest``: the stress-free surface of elastic laws (default ``ref``);
+    - ``kink_ref``: the surface the edge kinks' change over the step is measured from
+      (default ``ref``; ``kink_reference``, see `dynamics.Flow` under ALE).
 
     Elastic measures are taken from ``rest``: ``strain`` u_ij = (g - g_rest)/2,
     ``bending_strain`` κ = C_i^j - C_rest_i^j (the matrix [i, j]), ``rotation_gradient`` Ω_i,
@@ -55,11 +57,15 @@ class ShellState:
     Parameters such as Δμ are held by the laws themselves.
     """
 
-    def __init__(self, mesh, u, X=None, rest=None, dt=None):
+    def __init__(self, mesh, u, X=None, rest=None, dt=None, kink_reference=None):
         self.mesh, self.u, self.dt = mesh, u, dt
         self._ref_is_mesh = X is None
         self.X = meshes.position(mesh) if X is None else X
         self.ref = SurfaceGeometry(mesh, self.X)
+        # the surface the edge kinks' change over a step is measured from (`forms`): ``ref``,
+        # or under ALE the surface before the step's nodes slid (`dynamics.Flow`)
+        kinks = kink_reference
+        self.kink_ref = self.ref if kinks is None else SurfaceGeometry(mesh, kinks)
         self.rest = self.ref if rest is None else SurfaceGeometry(mesh, rest)
         self.cur = SurfaceGeometry(mesh, self.X + u)
         self.christoffel_change = self._christoffel_from(self.rest, X is None and rest is None)

@@ -188,6 +188,7 @@ class ShellProblem:
         constraints=(),
         reference=None,
         rest=None,
+        kink_reference=None,
         dt=None,
         membrane_quadrature_degree=None,
         membrane=None,
@@ -223,7 +224,9 @@ class ShellProblem:
         self.V = meshes.vector_space(mesh, degree)
         self.u = dolfinx.fem.Function(self.V, name="displacement")
         self.v = ufl.TestFunction(self.V)
-        self.state = ShellState(mesh, self.u, X=reference, rest=rest, dt=dt)
+        self.state = ShellState(
+            mesh, self.u, X=reference, rest=rest, dt=dt, kink_reference=kink_reference
+        )
         self.load_factor = dolfinx.fem.Constant(mesh, PETSc.ScalarType(0.0))
         self.penalty = penalty or InteriorPenalty()
         if self.penalty.cell_diameter is None:

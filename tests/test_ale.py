@@ -194,3 +194,41 @@ def test_a_flow_step_is_converged_relative_to_its_forces_not_its_guess(comm):
     assert solver.scale == pytest.approx(max(imbalances[:-1]), rel=1e-12)
     assert guesses[0] > 10 * solver.scale
     assert flow.history[-1].residual <= 1e-8 * solver.scale
+
+
+def _median_kink_degrees(flow):
+    """The median over cells of the rms kink angle of their interior edges, in degrees."""
+    from fenics_active import compat
+    from fenics_active.geometry import edge_angle
+
+    mesh = flow.x.function_space.mesh
+    v = ufl.TestFunction(dolfinx.fem.functionspace(mesh, ("DG", 0)))
+    dS = ufl.dS(metadata={"quadrature_degree": 4})
+    theta = edge_angle(SurfaceGeometry(mesh, flow.x), meshes.reference_normal(mesh))
+    kinks = dolfinx.fem.assemble_vector(compat.form(theta**2 * (v("+") + v("-")) * dS))
+    length = dolfinx.fem.assemble_vector(compat.form((v("+") + v("-")) * dS))
+    n = mesh.topology.index_map(2).size_local
+    rms = np.sqrt(kinks.array[:n] / length.array[:n])
+    everywhere = np.concatenate(mesh.comm.allgather(rms))
+    return float(np.degrees(np.median(everywhere)))
+
+
+def test_slides_do_not_leave_kinks_behind(comm):
+    """Under ALE the kinks' change over a step is measured from the surface before the slide
+    (`dynamics`): the slides' small kinks are undone by the next step instead of becoming
+    its reference. On the cortex octant (no bending rigidity: nothing else resists a kink)
+    the kinks after 10 steps stay near those of the Lagrangian run, which never slides
+    (here, coarse: median 0.137° against 0.112°, and 0.244° measured from the slid surface
+    as before; on the anchor's 1,246 cells at Δt = 0.02, t = 1: 0.030° against 0.020°, and
+    0.35° as before)."""
+    from fenics_active.validation import cortex_octant
+
+    kinks = {}
+    for motion in ("ale", "lagrangian"):
+        flow, _ = cortex_octant.cortex_octant(comm, mesh_motion=motion, h_scale=2.5, dt=0.05)
+        start = _median_kink_degrees(flow)
+        for _ in range(10):
+            flow.step()
+        kinks[motion] = _median_kink_degrees(flow)
+    print(f"median kink: start {start:.4f}°, after 10 steps {kinks}")
+    assert kinks["ale"] < 1.6 * kinks["lagrangian"]  # measured from the slid surface: 2.19
