@@ -64,7 +64,7 @@ def main():
     ax_r.plot(anchor["t"], anchor["furrow_radius"], "--", label="active-viscous-shell, Δt = 0.02")
     ax_r.axhline(STOP, color="k", lw=0.6)
     ax_r.set(xlabel="time (μ/ζ_b)", ylabel="furrow radius / R0", title="the furrow closing")
-    ax_T.set(xlabel="time (μ/ζ_b)", ylabel="largest thickness T", title="thickness clumping")
+    ax_T.set(xlabel="time (μ/ζ_b)", ylabel="largest thickness T", title="the largest thickness")
     for ax in (ax_r, ax_T):
         ax.legend(fontsize=8)
     fig.tight_layout()
