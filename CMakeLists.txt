@@ -99,9 +99,9 @@ add_test(NAME validate-hhj
 # agree to 1e-9 of their scale plus the value's round-off resolution where the case states
 # one (`Record.resolution`): the one-step growth rates of flat-*-dispersion, whose smallest
 # (sigma = 0.0126) the ranks move by 1.6e-9 of itself, as rounding the positions once more
-# does (tests/test_viscous.py); the rest within 7.1e-10 (helfrich-bending; the P3 pinched
-# hemisphere 6.5e-10, which MUMPS' fill-reducing ordering alone moves by 2.9e-10 in
-# serial); logs and JSON in build/ranks/
+# does (tests/test_viscous.py); the rest within 8.7e-10 (helfrich-bending, bit-identical
+# when run again; the P3 pinched hemisphere 4.0e-10, which MUMPS' fill-reducing ordering
+# alone moves by 2.9e-10 in serial); logs and JSON in build/ranks/
 set(FA ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active)
 set(RANKS_DIR ${CMAKE_BINARY_DIR}/ranks)
 set(SPECTRA "stability-dispersion stability-active-sheet")  # one string: it goes into bash -c

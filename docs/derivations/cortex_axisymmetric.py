@@ -19,8 +19,9 @@ it in the 3D run (until 2026-12-21 this reference took it at the end of the step
 another first-order scheme: the two differ by O(Δt) because the flow carries material
 through the fixed pattern, and comparing them had put a spurious 2 % between the 3D run's
 pressure and this one's). With the same scheme and Δt the 3D run at h = 0.15 meets this
-reference to ≤ 1.7e-4 in the pressure and ≤ 5.3e-3 in the equator radius up to t = 2
-(validation case `cortex-ring`, `CORTEX_AXISYMMETRIC`: N = 240; N = 120 differs by ≤ 3e-5 in
+reference to ≤ 8.8e-4 in the pressure and ≤ 2.1e-3 in the equator radius up to t = 2 (1.7e-4
+and 5.3e-3 while the ALE kinks' change was measured from the slid surface, before stop 22;
+validation case `cortex-ring`, `CORTEX_AXISYMMETRIC`: N = 240; N = 120 differs by ≤ 3e-5 in
 the radius and 6e-5 in the pressure, N = 60 by ≤ 1.6e-4 and 3.6e-4).
 
 Measured (N = 60, Δt = 0.05, seed 1e-4, 2026-12-21): the furrow first stalls at
