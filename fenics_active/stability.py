@@ -63,6 +63,7 @@ both analyses assemble the Jacobian the solver already compiled.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import itertools
 import pathlib
@@ -214,28 +215,16 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
     st.setShift(target)
-    ksp = st.getKSP()
-    ksp.setType("preonly")
-    pc = ksp.getPC()
-    pc.setType("lu")
-    pc.setFactorSolverType("mumps")
-    # off-diagonal pivoting of these indefinite, non-symmetric pencils outgrows MUMPS's
-    # default workspace estimate (INFOG(1) = -9 on the S2 strip): 400 % more room, under a
-    # prefix of this solve's own (nothing left in PETSc's options for the next one)
-    prefix = f"fa_stability_{next(_SOLVES)}_"
-    eps.setOptionsPrefix(prefix)
-    options = PETSc.Options()
-    options[f"{prefix}st_mat_mumps_icntl_14"] = 400
+    _as_lu(st.getKSP())
     try:
-        eps.setFromOptions()
-        eps.solve()
+        with _room(eps, "st_mat_mumps_icntl_14"):
+            eps.setFromOptions()
+            eps.solve()
     except PETSc.Error as err:
         raise RuntimeError(
             f"SLEPc failed near {target} ({err}): the target may be an eigenvalue (the "
             "shifted matrix is then singular, as for a free translation at σ = 0): move it"
         ) from err
-    finally:
-        options.delValue(f"{prefix}st_mat_mumps_icntl_14")
     found = eps.getConverged()
     if found < n:
         raise RuntimeError(
@@ -320,23 +309,36 @@ def absolute_form(M, left, right) -> float:
 
 
 def _lu(C) -> PETSc.KSP:
-    """A MUMPS LU of C with the workspace of `solve_pencil`, its options under a prefix of
-    its own (removed again)."""
+    """A MUMPS LU of C with the workspace of `solve_pencil`."""
     ksp = PETSc.KSP().create(C.getComm())
     ksp.setOperators(C)
+    _as_lu(ksp)
+    with _room(ksp, "mat_mumps_icntl_14"):
+        ksp.setFromOptions()
+        ksp.setUp()
+    return ksp
+
+
+def _as_lu(ksp) -> None:
     ksp.setType("preonly")
     ksp.getPC().setType("lu")
     ksp.getPC().setFactorSolverType("mumps")
+
+
+@contextlib.contextmanager
+def _room(obj, option):
+    """MUMPS's ``option`` (its workspace, ICNTL(14)) at 400 % for ``obj`` while set up, under
+    a prefix of its own, removed afterwards (nothing left in PETSc's options for the next
+    solve): off-diagonal pivoting of these indefinite, non-symmetric pencils outgrows
+    MUMPS's default estimate (INFOG(1) = -9 on the S2 strip)."""
     prefix = f"fa_stability_{next(_SOLVES)}_"
-    ksp.setOptionsPrefix(prefix)
+    obj.setOptionsPrefix(prefix)
     options = PETSc.Options()
-    options[f"{prefix}mat_mumps_icntl_14"] = 400
+    options[prefix + option] = 400
     try:
-        ksp.setFromOptions()
-        ksp.setUp()
+        yield
     finally:
-        options.delValue(f"{prefix}mat_mumps_icntl_14")
-    return ksp
+        options.delValue(prefix + option)
 
 
 def as_function(vector, V, name="mode") -> dolfinx.fem.Function:
