@@ -25,7 +25,8 @@ prescribed normal in place of the missing neighbour.
 
 In time-dependent runs the penalty has up to three parts: β D/h_E (θ − θ0) δθ for laws with
 a rest surface, β (η_c + η_cb)/(Δt h_E) (θ − θ_ref) δθ on the kink's change over the step
-(bending viscosities), and β D_f/a_E θ δθ for laws without a rest state (a fluid membrane:
+(bending viscosities; θ_ref of `ShellState.kink_ref`, under ALE the surface before the
+nodes slid: `dynamics`), and β D_f/a_E θ δθ for laws without a rest state (a fluid membrane:
 Helfrich, D_f = 2κ). A fluid has no rest shape, and the smooth surface it approximates has
 no kinks, so its penalty pulls θ towards zero; penalising only their change over the step
 left kink modes unstabilised (a Helfrich tube, validation case ``helfrich-bending``, drifted
