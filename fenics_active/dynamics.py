@@ -15,7 +15,8 @@ and puts them back on the surface to second order with a projected curvature, wh
 changes each edge's kink a little (≈ 0.01° per step on the cortex octant); measured from
 the slid surface, that change became the next step's reference and nothing undid it: the
 kinks grew steadily (cortex octant, Δt = 0.02: median rms kink 0.008° at t = 0, 0.35° at
-t = 1, 2.1° at t = 3.6, the largest 42° at t = 5, while a Lagrangian run kept 0.02°), the
+t = 1, 2.1° at t = 3.6 outside the band, the largest 42° at t = 5; a Lagrangian run: 0.02°
+at t = 1), the
 cells then degraded and the answer depended on Δt (a slide per step: twice the slides at
 half the step). Measured from x_L^n the penalty returns each kink to its value before the
 slide within the next step.
