@@ -16,10 +16,9 @@ changes each edge's kink a little (≈ 0.01° per step on the cortex octant); me
 the slid surface, that change became the next step's reference and nothing undid it: the
 kinks grew steadily (cortex octant, Δt = 0.02: median rms kink 0.008° at t = 0, 0.35° at
 t = 1, 2.1° at t = 3.6 outside the band, the largest 42° at t = 5; a Lagrangian run: 0.02°
-at t = 1), the
-cells then degraded and the answer depended on Δt (a slide per step: twice the slides at
-half the step). Measured from x_L^n the penalty returns each kink to its value before the
-slide within the next step.
+at t = 1), the cells then degraded and the answer depended on Δt (a slide per step: twice
+the slides at half the step). Measured from x_L^n the penalty returns each kink towards its
+value before the slide within the next step.
 
 Concentration fields (`chemistry.Chemistry`, ``chemistry=``) are advanced after each
 converged mechanical step with that step's flow, remapped after an ALE slide, and saved in
