@@ -79,6 +79,7 @@ from fenics_active.laws import combine
 
 _SOLVES = itertools.count()
 _PENCIL_SPREAD = 1e4  # M of `flow_pencil`: the two Δt of its Jacobians are M² apart
+ROUNDOFF = np.finfo(float).eps / 2  # u, the unit round-off of double precision
 
 
 def _slepc():
@@ -273,7 +274,7 @@ def sensitivity(A, B, value, vector) -> float:
     phi = vector.copy()
     phi.abs()
     bound = absolute_form(A, psi, phi) + abs(lam) * absolute_form(B, psi, phi)
-    return float(np.finfo(float).eps / 2 * bound / abs(bilinear))
+    return float(ROUNDOFF * bound / abs(bilinear))
 
 
 def left_vector(A, B, value: float, vector) -> PETSc.Vec:

@@ -136,8 +136,10 @@ class ModeRun:
                 initial=lambda x: np.stack([x[0], x[1], height(x[0])]),
             )
 
-    def amplitude(self) -> float:
-        z = [fields.evaluate(self.flow.x, (x, self.W / 2, 0.0))[2] for x in (0.0, self.L)]
+    def amplitude(self, field=None) -> float:
+        """Half the height difference of ``field`` (default the position) between the ends."""
+        field = self.flow.x if field is None else field
+        z = [fields.evaluate(field, (x, self.W / 2, 0.0))[2] for x in (0.0, self.L)]
         return (z[0] - z[1]) / 2
 
     def rate(self, dmu):
@@ -165,20 +167,17 @@ class ModeRun:
         K, D = stability.flow_pencil(self.flow)
         K.scale(-1.0)
         spectrum = stability.solve_pencil(K, D, 1, sigma)
-        value, phi = spectrum.values[0].real, spectrum.vectors[0]
-        mode = stability.as_function(phi, self.flow.problem.V)  # φ over its largest entry
-        z = [fields.evaluate(mode, (x, self.W / 2, 0.0))[2] for x in (0.0, self.L)]
-        peak = self.flow.problem.V.mesh.comm.allreduce(np.abs(phi.array).max(initial=0.0), MPI.MAX)
-        amplitude = (z[0] - z[1]) / 2 * peak
+        value = spectrum.values[0].real
+        mode = stability.as_function(spectrum.vectors[0], self.flow.problem.V)
+        phi = compat.petsc_vec(mode)
         psi = stability.left_vector(K, D, value, phi)
-        dissipation = abs(stability.bilinear_form(D, psi, phi) / amplitude)
+        dissipation = abs(stability.bilinear_form(D, psi, phi) / self.amplitude(mode))
         psi.abs()
         x = compat.petsc_vec(self.flow.x).copy()
         x.abs()
         stiffness = stability.absolute_form(K, psi, x)
         dt, a1 = float(self.flow.dt.value), abs(self.amplitude())
-        u = np.finfo(float).eps / 2
-        return float(u * stiffness / (abs(1 - sigma * dt) * a1 * dissipation))
+        return float(stability.ROUNDOFF * stiffness / (abs(1 - sigma * dt) * a1 * dissipation))
 
 
 def _bisect(run, lo, hi, rtol, stats):
