@@ -65,7 +65,7 @@ endforeach()
 add_test(NAME validate
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  rollup-moment rollup-hhj active-hinge end-shear scordelis-lo slit-annular
-                 flat-fluid-dispersion flat-elastic-dispersion cortex-ring helfrich-bending
+                 flat-fluid-dispersion flat-elastic-dispersion cortex-ring cortex-octant helfrich-bending
                  thin-ring pinched-cylinder pinched-hemisphere snap-arch odd-viscosity chiral-flow
                  mechanochemical-flat normal-torque
                  stability-dispersion stability-active-sheet stability-buckling

@@ -20,12 +20,18 @@
 # Their run comes from `benchmarks/anchors/active_viscous_shell.sh` (Debian 12, where
 # legacy FEniCS installs; never a dependency of this project), as a CSV of furrow radius,
 # volume and wall time against time; this script reads it and draws both codes in one
-# picture. The run that produced the committed table:
+# picture, with the problem's axisymmetric solution by an independent 1D code
+# (docs/derivations/cortex_octant_axisymmetric.py) stepped as each code steps: backward
+# Euler as here, forward Euler in the geometry as theirs. The runs that produced the
+# committed table:
 #
 #     ANCHOR_SET="nematics.coupling_parameter=0 nematics.inverse_susceptibility=1e6" \
 #       benchmarks/anchors/active_viscous_shell.sh CHECKOUT \
 #       benchmarks/results/anchor_cortex_isotropic.csv &
 #     python demos/cortex_side_by_side.py          # in the same window, one core each
+#     cd docs/derivations && python cortex_octant_axisymmetric.py 800 0.02 \
+#       --csv ../../benchmarks/results/cortex_octant_axisymmetric_dt0.02.csv   # and with
+#       --explicit, ..._dt0.02_explicit.csv
 #
 # Run: `mpirun -n 2 python demos/cortex_side_by_side.py [--quick] [--dt DT] [--restart]`.
 # Output in `output/cortex_side_by_side/`: XDMF (displacement, velocity, curvature,
@@ -53,6 +59,12 @@ parser.add_argument("--dt", type=float, default=ANCHOR_CORTEX["dt"])
 parser.add_argument("--t-end", type=float, default=20.0, help="stop here if 0.3 R0 is not reached")
 parser.add_argument("--anchor", default=str(RESULTS / "anchor_cortex_isotropic.csv"))
 parser.add_argument("--nematic", default=str(RESULTS / "anchor_cortex.csv"))
+parser.add_argument(
+    "--reference",
+    default=str(RESULTS / "cortex_octant_axisymmetric_dt{dt:g}{scheme}.csv"),
+    help="the 1D axisymmetric solution's CSV ({dt}: the time step; {scheme}: '' for backward "
+    "Euler, '_explicit' for the anchor's forward Euler in the geometry)",
+)
 parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
 parser.add_argument("--out", default="output/cortex_side_by_side")
 args, _ = parser.parse_known_args()
@@ -225,6 +237,10 @@ def summary(t, r, wall, iterations, volume, t_star):
 ours = {k: np.array([row[k] for row in rows]) for k in rows[0]}
 ours["solve_wall_s"] = np.cumsum(ours["step_wall_s"])
 theirs, nematic = anchor_rows(args.anchor), anchor_rows(args.nematic)
+axisymmetric = {
+    name: anchor_rows(args.reference.format(dt=args.dt, scheme=scheme))
+    for name, scheme in (("implicit", ""), ("explicit", "_explicit"))
+}
 if comm.rank == 0 and theirs is not None and len(rows) > 2:
     t_ours, t_theirs = (
         crossing(ours["time"], ours["furrow_radius"]),
@@ -259,6 +275,15 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
     def reached(t):
         return "not reached" if t is None else f"t = {t:.3f}"
 
+    def off_reference(t, r, scheme):
+        """The largest |r/r_1D − 1| up to t*, against the 1D solution stepped the same way."""
+        ref = axisymmetric[scheme]
+        if ref is None:
+            return "(no 1D run)"
+        at = t[t <= min(t_star, ref["time"][-1]) + 1e-9]
+        gap = np.abs(np.interp(at, t, r) / np.interp(at, ref["time"], ref["furrow_radius"]) - 1)
+        return f"{gap.max():.2%} at t = {at[np.argmax(gap)]:.2f}"
+
     table = [
         ("", "fenics_active", "active-viscous-shell"),
         (f"furrow radius {ANCHOR_CORTEX['stop']} R0", reached(t_ours), reached(t_theirs)),
@@ -275,6 +300,9 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
          f"{common[np.argmax(gap)]:.2f}", ""),
         ("speed-up after the first step", f"{their['after_first'] / mine['after_first']:.1f}×",
          ""),
+        ("largest radius difference to the 1D solution stepped alike (to t*)",
+         off_reference(ours["time"], ours["furrow_radius"], "implicit"),
+         off_reference(theirs["t"], theirs["furrow_radius"], "explicit")),
     ]  # fmt: skip
     lines = [f"| {' | '.join(row)} |" for row in table]
     lines.insert(1, "|---|---|---|")
@@ -285,8 +313,9 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
 # ## The picture
 # Left, the cell's outline in the plane through the division axis at several times
 # (mirrored from the eighth to the whole cell); middle, the furrow radius against time,
-# both codes, and their run with its nematic order (not modelled here, dotted); right, the
-# furrow radius against the wall time of stepping.
+# both codes, the 1D solution stepped as each code steps (thin) and their run with its
+# nematic order (not modelled here, dotted); right, the furrow radius against the wall
+# time of stepping.
 
 # %%
 if comm.rank == 0:
@@ -315,6 +344,12 @@ if comm.rank == 0:
         )
         axes[2].plot(theirs["wall_s"] - theirs["wall_s"][0], theirs["furrow_radius"], "--",
                      color="C1", label="active-viscous-shell")  # fmt: skip
+    styles = {"implicit": ("k", "backward Euler"), "explicit": ("C3", "forward Euler")}
+    for scheme, ref in axisymmetric.items():
+        if ref is not None:
+            colour, name = styles[scheme]
+            axes[1].plot(ref["time"], ref["furrow_radius"], lw=0.8, color=colour,
+                         label=f"axisymmetric 1D solution, {name}")  # fmt: skip
     if nematic is not None:
         axes[1].plot(nematic["t"], nematic["furrow_radius"], ":", color="grey",
                      label="active-viscous-shell with nematic order")  # fmt: skip

@@ -100,3 +100,33 @@ def test_cortex_reference_is_the_axisymmetric_solution():
     radius, pressure = CORTEX_AXISYMMETRIC[0.5]
     assert np.isclose(shell.x[30, 0], radius, rtol=3e-4, atol=0.0)
     assert np.isclose(shell.P, pressure, rtol=5e-4, atol=0.0)
+
+
+def test_cortex_octant_reference_is_the_axisymmetric_solution(monkeypatch):
+    """`cortex-octant`'s table (N = 800) against 25 steps of the 1D solver at N = 100; its
+    remap keeps the mass of the thickness to round-off; forward Euler in the geometry (the
+    anchor's stepping) differs from backward Euler at first order in Δt."""
+    from fenics_active.validation.cortex_octant import CORTEX_OCTANT_AXISYMMETRIC
+
+    monkeypatch.syspath_prepend(str(DERIVATIONS))  # it imports cortex_axisymmetric
+    axi = runpy.run_path(str(DERIVATIONS / "cortex_octant_axisymmetric.py"))
+    shell = axi["Meridian"](100)
+    for _ in range(25):
+        shell.step(0.02)
+    assert np.isclose(shell.x[-1, 0], CORTEX_OCTANT_AXISYMMETRIC[0.5], rtol=3e-4, atol=0.0)
+    shell.x[20:40, 1] *= 1.01  # a slide over a bumped surface: only the nodes move
+    mass = shell.mass()
+    shell.redistribute()
+    assert abs(shell.mass() / mass - 1) < 1e-13
+    # the first step's mean closing rate: forward Euler takes the initial one (0.5585 at
+    # N = 50, whatever Δt; the anchor's first step 0.5580), backward Euler the end's, and
+    # the rate falls fast at first (0.458, 0.501, 0.527 at Δt = 0.02, 0.01, 0.005)
+    rates = {}
+    for dt in (0.01, 0.005):
+        for explicit in (False, True):
+            s = axi["Meridian"](50, explicit=explicit)
+            s.step(dt)
+            rates[dt, explicit] = (1 - s.x[-1, 0]) / dt
+    assert np.isclose(rates[0.01, True], rates[0.005, True], rtol=1e-9)
+    gaps = [rates[dt, True] - rates[dt, False] for dt in (0.01, 0.005)]
+    assert gaps[1] > 0 and 1.6 < gaps[0] / gaps[1] < 2.2

@@ -112,6 +112,7 @@ def load_cases() -> dict[str, Callable]:
     """Import the modules that register cases; the registry."""
     from fenics_active.validation import (  # noqa: F401
         chiral,
+        cortex_octant,
         elastic,
         mechanochemistry,
         snapthrough,
