@@ -100,9 +100,9 @@ METHOD_PLANS = {
         "slit-annular": {2: (40, 60, 100)},
     },
 }
-# load steps of the roll-up (default 4): the mixed Newton iteration of the HHJ shell takes
-# 8 steps of 1/8 in 55-62 SNES iterations, where 4 of 1/4 abandon it in every step (103)
-ROLLUP_STEPS = {"hhj": 8}
+# the roll-up's load steps: 1/8, 1/8, 1/4, 1/4, 1/4 with the tangent predictor
+# (`solvers.Continuation`; HHJ 38 SNES iterations on 24 and 48 cells, C0-IP Regge 47 on 96),
+# as the registry's rollup-moment and rollup-hhj
 QUICK_FENICS = {"rollup": {2: (24, 48)}, "scordelis-lo": {2: (8, 16)}}
 QUICK_NGSOLVE = {"rollup": {2: (8, 16)}, "scordelis-lo": {2: (8, 16)}}
 # orders 3 and 4 diverge in the first of 4 roll-up steps (so does the authors' notebook)
@@ -132,7 +132,7 @@ def fenics_case(problem, n, degree, method="c0ip"):
     """(value, error, stats, load steps) of one fenics_active run (steps: accepted ones)."""
     kw = FENICS_METHODS[method]
     if problem == "rollup":
-        tips, stats = elastic.rollup_tips(n, degree, ROLLUP_STEPS.get(method, 4), **kw)
+        tips, stats = elastic.rollup_tips(n, degree, tangent=True, **kw)
         exact = elastic.rollup_exact(1.0)
         u = tips[1.0]
         err = max(abs(u[0] - exact[0]), abs(u[2] - exact[2])) / elastic.ROLLUP["L"]

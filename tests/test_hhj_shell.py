@@ -78,14 +78,15 @@ def test_jacobian_matches_finite_differences_when_deformed():
 def test_rollup_reaches_the_exact_solution_of_its_model():
     """E1 on 12 × 2 P2 cells: the tip against the uniform state of the covariant model
     (docs/derivations/rollup_covariant.py): measured 1.6e-3 L at m = 1 (h⁴: 9.7e-5 on 24
-    cells, 6.2e-6 on 48). The mixed Newton iteration of the Regge membrane takes 8 steps in
-    55 SNES iterations, the standard one 4 steps in 84 (21 each; 8 steps: 96), to the same
-    state (measured 1e-14 L apart)."""
-    tips, stats = elastic.rollup_tips(12, 2, steps=8, bending="hhj")
+    cells, 6.2e-6 on 48). The mixed Newton iteration of the Regge membrane with the tangent
+    predictor takes 5 steps in 39 SNES iterations (8 steps without a predictor: 55), the
+    standard one 4 steps in 84 (21 each; 8 steps: 96), to the same state (measured 1e-14 L
+    apart)."""
+    tips, stats = elastic.rollup_tips(12, 2, tangent=True, bending="hhj")
     errors = [np.abs(u - elastic.rollup_covariant_exact(m)).max() for m, u in tips.items()]
     assert sorted(tips) == [0.25, 0.5, 0.75, 1.0]
     assert max(errors) / elastic.ROLLUP["L"] < 2.5e-3
-    assert stats.iterations <= 60
+    assert stats.iterations <= 40
     standard, plain_stats = elastic.rollup_tips(12, 2, bending="hhj", mixed_newton=False)
     assert plain_stats.iterations >= 80
     for m, u in tips.items():

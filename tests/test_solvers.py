@@ -190,3 +190,30 @@ def test_displacement_degree_below_two_is_refused(degree):
     surface = flat.rectangle(1.0, 1.0, 1, 1)
     with pytest.raises(ValueError, match="degree must be an integer >= 2"):
         ShellProblem(surface, [HookeanShell.koiter(1.0, 0.3, 0.1)], degree=degree)
+
+
+def test_newton_step_is_the_first_snes_iterate_and_leaves_u_alone(comm):
+    """`NewtonSolver.newton_step` before any solve (it assembles the Jacobian) gives the
+    iterate that one SNES iteration reaches, and leaves u where it was."""
+    L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
+    M_max = 2 * np.pi * (E * t**3 / 12) / L
+    problem = elastic._cantilever(L, b, t, E, 8, LineMoment(flat.RIGHT, -M_max / 8))
+    problem.set_load_factor(1.0)
+    solver = problem.solver
+    start = solver.save()
+    step = solver.newton_step()
+    assert np.array_equal(solver.save(), start)
+    assert np.abs(step - start).max() > 1e-3 * L  # it moved
+    solver.snes.setTolerances(max_it=1)
+    solver.solve()
+    assert np.abs(solver.save() - step).max() < 1e-10 * np.abs(step - start).max()
+
+
+def test_tangent_predictor_cuts_the_rollups_iterations_and_ends_at_the_same_tips(comm):
+    """The C0-IP roll-up on 48 cells: 73 SNES iterations with the tangent predictor (steps
+    1/8, 1/8, 1/4, 1/4, 1/4) against 96 in 4 equal steps with none, to the same tips."""
+    tips, stats = elastic.rollup_tips(48, tangent=True)
+    plain, plain_stats = elastic.rollup_tips(48)
+    assert stats.iterations <= 76 and plain_stats.iterations >= 90
+    for m, u in tips.items():
+        assert np.abs(u - plain[m]).max() < 1e-9 * elastic.ROLLUP["L"]

@@ -23,7 +23,8 @@ class StepControl:
     maximum: float = 1.0
     grow: float = 1.5
     easy_iterations: int = 6
-    predictor: bool = True
+    # True (or "secant"), False, or "tangent" (`Continuation`)
+    predictor: bool | str = True
 
 
 @dataclass
@@ -38,8 +39,19 @@ class Continuation:
 
     ``set_parameter(value)`` updates the problem (load factor, Δμ, ...). Each target is hit
     exactly; ``on_target(value, report)`` runs there. A diverged step is undone and halved; a
-    step that converged within ``easy_iterations`` lets the next one grow. A secant predictor
-    extrapolates u from the last two converged states.
+    step that converged within ``easy_iterations`` lets the next one grow. The predictor
+    (``control.predictor``) starts each step but the first: the secant (True) extrapolates
+    u linearly from the last two converged states u_p, u_n; "tangent" takes the Newton step
+    δ from u_n at the new parameter on the last factorised Jacobian (`NewtonSolver.
+    newton_step`: one residual and one back-substitution, not counted as an SNES
+    iteration) as the slope and extrapolates along the parabola through an earlier state u_p
+    with that slope, u_n + (1 + q) δ + q² (u_p − u_n), q = Δλ/(λ_n − λ_p), u_p the one of the
+    last three nearest λ_n − Δλ (a restart has only the last; it then also assembles the
+    Jacobian for δ, and ends where the uninterrupted run ends to the solver's tolerance, not
+    bit for bit). Measured on the HHJ roll-up, 24 cells, steps 1/8, 1/8, 1/4, 1/4, 1/4: 38
+    SNES iterations with the tangent predictor (and 4 back-substitutions), 66 with the secant
+    (8 steps: 3 halved), 82 with none; on the C0-IP roll-up, 96 cells, 47 against 98 (4 equal
+    steps, none): large rotations bend the path, which a chord misses.
 
     With ``checkpoint`` (a path) the state is written there at every target (`checkpoint`:
     any number of ranks may read it); ``run(..., restart=True)`` continues from it, skipping
@@ -58,10 +70,11 @@ class Continuation:
     def run(self, targets, start: float = 0.0, on_target=None, restart: bool = False):
         solver = self.solver
         lam, step = start, self.control.initial
-        prev = None  # (parameter, u) of the previous converged state, for the predictor
+        earlier = []  # (parameter, u) of up to three converged states before lam (predictor)
         resumed = None
         if restart:
             lam, step, prev = self._restart()
+            earlier = [prev] if prev is not None else []
             resumed = lam
         for target in targets:
             if resumed is not None and target <= resumed + 1e-14 * max(1.0, abs(target)):
@@ -72,13 +85,13 @@ class Continuation:
                 self.set_parameter(trial)
                 # rtol refers to the residual of the increment itself, before the predictor
                 solver.scale = solver.residual_norm() if self.control.predictor else None
-                if self.control.predictor and prev is not None:
-                    solver.restore(saved + (trial - lam) / (lam - prev[0]) * (saved - prev[1]))
+                if self.control.predictor and earlier:
+                    solver.restore(self._predict(saved, earlier, lam, trial))
                 report = self.solver.solve()
                 solver.scale = None
                 self._say(trial, report)
                 if report.converged:
-                    prev = (lam, saved)
+                    earlier = [*earlier[-2:], (lam, saved)]
                     lam = trial
                     self.history.append(ContinuationRecord(lam, report))
                     if report.iterations <= self.control.easy_iterations:
@@ -95,8 +108,21 @@ class Continuation:
             if on_target is not None:
                 on_target(lam, self.history[-1].report if self.history else None)
             if self.checkpoint is not None:
-                self._write(lam, step, prev)
+                self._write(lam, step, earlier[-1] if earlier else None)
         return self.history
+
+    def _predict(self, u_n, earlier, lam, trial):
+        """The predictor's start for the step from (lam, u_n) to ``trial`` (class docstring)
+        from the ``earlier`` converged states: the secant's u_p is the last of them, the
+        tangent's the one nearest λ_n − Δλ (q near 1: a parabola is trusted no further out
+        than it was fitted)."""
+        if self.control.predictor == "tangent":
+            lam_p, u_p = min(earlier, key=lambda e: abs(e[0] - (2 * lam - trial)))
+            q = (trial - lam) / (lam - lam_p)
+            delta = self.solver.newton_step() - u_n
+            return u_n + (1 + q) * delta + q**2 * (u_p - u_n)
+        lam_p, u_p = earlier[-1]
+        return u_n + (trial - lam) / (lam - lam_p) * (u_n - u_p)
 
     # --- checkpoints: u and the predictor's previous state, by node (`checkpoint`) ---------
     def _functions(self):

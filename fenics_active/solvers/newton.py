@@ -88,6 +88,7 @@ class NewtonSolver:
         self._watch_residuals()
         self.x = self.b.duplicate()
         self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
+        self._factored = False  # whether the KSP holds a factorised Jacobian (`newton_step`)
 
     def _take_reuse(self, options):
         """``options`` without "jacobian_reuse", which sets ``self.reuse`` (see the class)."""
@@ -214,6 +215,27 @@ class NewtonSolver:
         for op in self.operators:
             op.anchor(here)
 
+    def newton_step(self) -> np.ndarray:
+        """The Newton iterate from the present u, as a copy of the unknowns (`save`), on the
+        last factorised Jacobian, or on one assembled here where there is none yet (the
+        first solve, a restart); u is left as it was. Not an SNES iteration: one residual
+        and one back-substitution (`Continuation`'s tangent predictor)."""
+        x = self._unknowns()
+        self._residual(self.snes, x, self.b)
+        ksp = self.snes.getKSP()
+        if not self._factored:
+            self._assemble_jacobian(self.A)
+            ksp.setOperators(self.A)
+            self._factored = True
+        du = self.b.duplicate()
+        ksp.solve(self.b, du)
+        x.axpy(-1.0, du)
+        here = self.save()
+        self._take(x)
+        step = self.save()
+        self.restore(here)
+        return step
+
     def save(self) -> np.ndarray:
         """A copy of the unknowns (for continuation's undo and predictor)."""
         return self.u.x.array.copy()
@@ -246,6 +268,7 @@ class NewtonSolver:
             self.snes.solve(None, x)
         finally:
             reason = self.snes.getConvergedReason()
+            self._factored |= self.snes.getIterationNumber() > 0
             for op in self.operators:
                 op.end_solve(reason > 0)
         if reason <= 0:

@@ -46,9 +46,11 @@ def _cantilever(L, b, t, E, nx, load, degree=2, **method):
 ROLLUP = {"L": 12.0, "b": 1.0, "t": 0.1, "E": 1.2e6}
 
 
-def rollup_tips(nx: int, degree: int = 2, steps: int = 4, **method):
+def rollup_tips(nx: int, degree: int = 2, steps: int = 4, tangent: bool = False, **method):
     """E1 on an nx × 2 strip: {m: tip displacement} at m = 1/4 ... 1 in ``steps`` equal load
-    steps (a multiple of 4), and the run's stats."""
+    steps (a multiple of 4) from the last converged state, or with ``tangent`` in steps of
+    1/8, 1/8, 1/4, 1/4, 1/4 started by the tangent predictor (`solvers.Continuation`), and
+    the run's stats."""
     L, b, t, E = ROLLUP["L"], ROLLUP["b"], ROLLUP["t"], ROLLUP["E"]
     M_max = 2 * np.pi * (E * t**3 / 12) / L
     stats = RunStats()
@@ -63,6 +65,10 @@ def rollup_tips(nx: int, degree: int = 2, steps: int = 4, **method):
         problem,
         [0.25, 0.5, 0.75, 1.0],
         solvers.StepControl(
+            initial=1 / 8, maximum=1 / 4, grow=2.0, predictor="tangent", easy_iterations=25
+        )
+        if tangent
+        else solvers.StepControl(
             initial=1 / steps, maximum=1 / steps, predictor=False, easy_iterations=25
         ),
         stats,
@@ -81,7 +87,9 @@ def rollup_exact(m: float) -> np.ndarray:
 def rollup_moment(level: str):
     """E1: cantilever rolled into a circle by an end moment (Sze, Liu & Lo 2004)."""
     nx, tol = (96, 1e-3) if level == "full" else (48, 5e-3)
-    tips, stats = rollup_tips(nx)
+    # the tangent predictor: 47 SNES iterations on 96 cells (73 on 48) where 4 equal steps
+    # from the last state take 98 (96), to the same tips (2e-10 L apart)
+    tips, stats = rollup_tips(nx, tangent=True)
     return _tip_records("rollup-moment", tips, rollup_exact, tol, stats)
 
 
@@ -118,11 +126,12 @@ def rollup_hhj(level: str):
     its own model (`rollup_covariant_exact`, 4.572e-4 L from E1's inextensible circle at
     m = 1)."""
     # the model's error falls as h⁴ (P2: 1.6e-3 L on 12 cells, 9.7e-5 on 24, 6.2e-6 on 48).
-    # With the mixed Newton iteration of the Regge membrane 8 steps of Δm = 1/8 cost 62 SNES
-    # iterations on 48 cells and 55 on 24, and 4 steps of 1/4 diverge twice (84 iterations
-    # with the standard iteration, 21 in every step of 1/4)
+    # With the mixed Newton iteration of the Regge membrane and the tangent predictor:
+    # 38 SNES iterations on 24 and on 48 cells (steps 1/8, 1/8, 1/4, 1/4, 1/4); without a
+    # predictor 8 steps of Δm = 1/8 cost 55 and 62, and 4 steps of 1/4 diverge twice (84
+    # iterations with the standard iteration, 21 in every step of 1/4)
     nx, tol = (48, 1e-4) if level == "full" else (24, 5e-4)
-    tips, stats = rollup_tips(nx, 2, steps=8, bending="hhj")
+    tips, stats = rollup_tips(nx, 2, tangent=True, bending="hhj")
     return _tip_records("rollup-hhj", tips, rollup_covariant_exact, tol, stats)
 
 
