@@ -86,6 +86,11 @@ def geometry(x):
     return length, re, ks, kp, area
 
 
+def strain_rates(length, re, length_n, ren, dt):
+    """(v_s, v_φ) per element: (g − gₙ)/(2Δt g) along the meridian and around the axis."""
+    return (length**2 - length_n**2) / (2 * dt * length**2), (re**2 - ren**2) / (2 * dt * re**2)
+
+
 def volume(x):
     r, z = x[:, 0], x[:, 1]
     return np.sum(np.pi / 3 * (z[1:] - z[:-1]) * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2))
@@ -137,8 +142,7 @@ class Axi:
         length, re, ks, kp, area = geometry(x)
         length_n, ren, ksn, kpn, _ = geometry(xn)
         Ae = 2 * np.pi * re * length
-        vs = (length**2 - length_n**2) / (2 * dt * length**2)
-        vp = (re**2 - ren**2) / (2 * dt * re**2)
+        vs, vp = strain_rates(length, re, length_n, ren, dt)
         Ts = P["eta"] * (vs - vp) + P["eta_b"] * (vs + vp)
         Tp = P["eta"] * (vp - vs) + P["eta_b"] * (vs + vp)
         ze = (xn[1:, 1] + xn[:-1, 1]) / 2  # Δμ at the start of the step, as the 3D run's

@@ -48,7 +48,7 @@ import time
 
 import numpy as np
 import scipy.linalg
-from cortex_axisymmetric import _even
+from cortex_axisymmetric import _even, strain_rates
 
 P = dict(mu=1.0, T0=0.02, kd=4.0, vp=0.08, zeta_peak=20.0, zeta_basal=1.0, sigma=0.15)
 SPAN = 3  # a term attributed to node i depends on nodes i - 1 ... i + 1
@@ -123,8 +123,7 @@ class Meridian:
         length, re, ks, kp, area = geometry(x)
         length_n, ren, ksn, kpn, _ = geometry(xn)
         A = 2 * np.pi * re * length
-        vs = (length**2 - length_n**2) / (2 * dt * length**2)
-        vp = (re**2 - ren**2) / (2 * dt * re**2)
+        vs, vp = strain_rates(length, re, length_n, ren, dt)
         T, mu = self.T, P["mu"]
         eta, eta_b = 2 * mu * T, 6 * mu * T
         yn = (xn[1:, 1] + xn[:-1, 1]) / 2
