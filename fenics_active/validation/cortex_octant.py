@@ -145,7 +145,8 @@ def cortex_octant_case(level: str):
     (tolerance 2e-3), and up to t = 10 ≤ 3.1e-3, 1.4e-2 at t = 14 (where the 1D solution's
     own N = 400 → 800 change is 5.1e-3); coarse ≤ 1.2e-5 (tolerance 1e-3). The anchor's own
     run is 4.0 % below this reference at t = 4; the 1D solution stepped as the anchor steps
-    (forward Euler in the geometry) 1.4 % (README, the cortex side by side)."""
+    (forward Euler in the geometry) 1.4 % (README, the cortex side by side). Sensitivity
+    (coarse, t = 1): ζ_p 10 % larger moves the radius by −2.2 %, k_d 10 % larger by +0.48 %."""
     h_scale, times, tol, options = (
         (1.0, (1.0, 2.0, 3.0, 4.0), 2e-3, REUSED_JACOBIAN)
         if level == "full"
