@@ -217,3 +217,8 @@ def test_tangent_predictor_cuts_the_rollups_iterations_and_ends_at_the_same_tips
     assert stats.iterations <= 76 and plain_stats.iterations >= 90
     for m, u in tips.items():
         assert np.abs(u - plain[m]).max() < 1e-9 * elastic.ROLLUP["L"]
+
+
+def test_an_unknown_predictor_is_refused():
+    with pytest.raises(ValueError, match="unknown predictor 'Tangent'"):
+        solvers.StepControl(predictor="Tangent")

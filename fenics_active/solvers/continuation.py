@@ -26,6 +26,15 @@ class StepControl:
     # True (or "secant"), False, or "tangent" (`Continuation`)
     predictor: bool | str = True
 
+    def __post_init__(self):
+        if self.predictor not in PREDICTORS:
+            raise ValueError(
+                f"unknown predictor {self.predictor!r}: one of True, False, 'secant', 'tangent'"
+            )
+
+
+PREDICTORS = (True, False, "secant", "tangent")
+
 
 @dataclass
 class ContinuationRecord:
