@@ -221,6 +221,14 @@ def crossing(t, r):
     return t[k - 1] + (r[k - 1] - ANCHOR_CORTEX["stop"]) / (r[k - 1] - r[k]) * (t[k] - t[k - 1])
 
 
+def largest_gap(t, r, t_other, r_other, until):
+    """The largest |r/r_other − 1| at the times t ≤ ``until`` (the other run interpolated),
+    as "x % at t = …"."""
+    at = t[t <= until + 1e-9]
+    gap = np.abs(np.interp(at, t, r) / np.interp(at, t_other, r_other) - 1)
+    return f"{gap.max():.2%} at t = {at[np.argmax(gap)]:.2f}"
+
+
 def summary(t, r, wall, iterations, volume, t_star):
     """What a run did up to t_star: wall time (all, after the first step), steps, iterations,
     the largest volume change."""
@@ -265,12 +273,6 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
     )
     cells = theirs["mesh_cells"][: their["steps"] + 1]
     their["cells"] = (int(cells.min()), int(cells.max()))
-    common = ours["time"][ours["time"] <= t_star + 1e-9]
-    gap = np.abs(
-        np.interp(common, ours["time"], ours["furrow_radius"])
-        / np.interp(common, theirs["t"], theirs["furrow_radius"])
-        - 1
-    )
 
     def reached(t):
         return "not reached" if t is None else f"t = {t:.3f}"
@@ -280,9 +282,7 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
         ref = axisymmetric[scheme]
         if ref is None:
             return "(no 1D run)"
-        at = t[t <= min(t_star, ref["time"][-1]) + 1e-9]
-        gap = np.abs(np.interp(at, t, r) / np.interp(at, ref["time"], ref["furrow_radius"]) - 1)
-        return f"{gap.max():.2%} at t = {at[np.argmax(gap)]:.2f}"
+        return largest_gap(t, r, ref["time"], ref["furrow_radius"], min(t_star, ref["time"][-1]))
 
     table = [
         ("", "fenics_active", "active-viscous-shell"),
@@ -296,8 +296,8 @@ if comm.rank == 0 and theirs is not None and len(rows) > 2:
         ("largest volume change", f"{mine['volume']:.1e}", f"{their['volume']:.1e}"),
         ("unknowns, ranks", f"{int(ours['dofs'][0])} dofs, {comm.size}",
          f"{their['cells'][0]}–{their['cells'][1]} cells, 1"),
-        ("largest radius difference to theirs", f"{gap.max():.2%} at t = "
-         f"{common[np.argmax(gap)]:.2f}", ""),
+        ("largest radius difference to theirs", largest_gap(ours["time"],
+         ours["furrow_radius"], theirs["t"], theirs["furrow_radius"], t_star), ""),
         ("speed-up after the first step", f"{their['after_first'] / mine['after_first']:.1f}×",
          ""),
         ("largest radius difference to the 1D solution stepped alike (to t*)",
