@@ -27,7 +27,9 @@
 # towards a pole and closes there, not at the equator (in 3D nothing holds it in the
 # middle: the furrow-position instability of Sedzinski et al., Nature 476, 462, 2011, and
 # the up-down mode of the `cortex-ring` case); from noise the regulator gathers into one
-# spot instead, so a ring from noise alone is not what this model makes.
+# spot instead, so a ring from noise alone is not what this model makes: the l = 1 pattern
+# costs no shear on a sphere and outgrows the ring's l = 2
+# (`docs/derivations/sphere_regulator_modes.py`; the README says what friction changes).
 #
 # Run: `mpirun -n 2 python demos/self_organised_constriction.py [--quick] [--seed noise]
 # [--restart]`. Output in `output/self_organised_constriction/`: XDMF (displacement,

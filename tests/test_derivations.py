@@ -130,3 +130,26 @@ def test_cortex_octant_reference_is_the_axisymmetric_solution(monkeypatch):
     assert np.isclose(rates[0.01, True], rates[0.005, True], rtol=1e-9)
     gaps = [rates[dt, True] - rates[dt, False] for dt in (0.01, 0.005)]
     assert gaps[1] > 0 and 1.6 < gaps[0] / gaps[1] < 2.2
+
+
+def test_sphere_regulator_modes_make_the_spot_go_first():
+    """The held-round sphere's rates (docs/derivations/sphere_regulator_modes.py): the viscous
+    resistance is checked in spherical coordinates; l = 1 costs no shear, so with
+    `mechanochemistry.SPHERE` the spot (l = 1) outgrows the ring (l = 2), and only a friction
+    above 2η/R² opens a window where l = 2 alone grows."""
+    pytest.importorskip("sympy")
+    ns = runpy.run_path(str(DERIVATIONS / "sphere_regulator_modes.py"))
+    assert ns["check_resistance"](3)
+    from fenics_active.validation import mechanochemistry
+
+    p = mechanochemistry.SPHERE
+    P = p["dmu0"] / 4  # c0 T'(c0) of T = Δμ0 c / (c + c0)
+    viscous = dict(eta=p["eta"], eta_b=p["eta_b"], R=p["R"])
+    rates = [ns["rate"](ell, P, p["D"], p["k"], gamma=p["gamma"], **viscous) for ell in (1, 2, 3)]
+    assert np.allclose(rates, (4.3, 2.6455, 2.0609), atol=1e-4)
+    assert np.argmax(rates) == 0
+    shear_free = [ns["rate"](1, P, p["D"], p["k"], eta=eta, eta_b=p["eta_b"]) for eta in (1, 5)]
+    assert shear_free[0] == shear_free[1]
+    _, (s1, s2, s3) = ns["ring_window"](100.0, 2.0, gamma=10.0)
+    assert s2 > 0 > max(s1, s3)
+    assert ns["ring_window"](100.0, 2.0, gamma=1.5)[1][1] < 0  # γR² < 2η: no window
