@@ -27,15 +27,18 @@
 # towards a pole and closes there, not at the equator (in 3D nothing holds it in the
 # middle: the furrow-position instability of Sedzinski et al., Nature 476, 462, 2011, and
 # the up-down mode of the `cortex-ring` case); from noise the regulator gathers into one
-# spot instead, so a ring from noise alone is not what this model makes: the l = 1 pattern
-# costs no shear on a sphere and outgrows the ring's l = 2
-# (`docs/derivations/sphere_regulator_modes.py`; the README says what friction changes).
+# spot instead: the l = 1 pattern costs no shear on a sphere and outgrows the ring's l = 2
+# (`docs/derivations/sphere_regulator_modes.py`). With `--regime friction` (friction
+# dominating the shear viscosity, a normal friction that holds the shape, a tension that
+# saturates below c0) noise makes a ring, which holds, oscillates along its axis and slides
+# towards a pole without constricting: a ring from noise that also constricts is not what
+# this model makes.
 #
 # Run: `mpirun -n 2 python demos/self_organised_constriction.py [--quick] [--seed noise]
-# [--restart]`. Output in `output/self_organised_constriction/`: XDMF (displacement,
-# velocity, curvature, entropy production, regulator), CSV (ring radius and height, regulator,
-# volume against time), PNG (frames and the ring radius against time). A checkpoint every
-# 10 steps; `--restart` continues a killed run.
+# [--regime friction] [--restart]`. Output in `output/self_organised_constriction/`: XDMF
+# (displacement, velocity, curvature, entropy production, regulator), CSV (ring radius and
+# height, regulator, volume against time), PNG (frames and the ring radius against time). A
+# checkpoint every 10 steps; `--restart` continues a killed run.
 
 # %%
 import argparse
@@ -52,6 +55,12 @@ from fenics_active.validation import mechanochemistry
 parser = argparse.ArgumentParser(description="a contractile ring that makes itself")
 parser.add_argument("--quick", action="store_true", help="coarse mesh, the ring's formation")
 parser.add_argument("--seed", choices=("ring", "noise"), default="ring")
+parser.add_argument(
+    "--regime",
+    choices=("viscous", "friction"),
+    default="viscous",
+    help="mechanochemistry.SPHERE, or SPHERE_FRICTION: l = 2 first and a ring from noise",
+)
 parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
 parser.add_argument("--out", default="output/self_organised_constriction")
 args, _ = parser.parse_known_args()
@@ -59,16 +68,24 @@ comm = MPI.COMM_WORLD
 say = solvers.root_print(comm)
 out = pathlib.Path(args.out)
 t_start = time.perf_counter()
-h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0)
+h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0 if args.regime == "viscous" else 3.0)
 
 # %% [markdown]
 # ## The sphere, its laws and its regulator
 # `mechanochemistry.self_organised_sphere` builds the scene (parameters in
 # `mechanochemistry.SPHERE`: P = ζΔμ0 f'(c0) c0 = 12 against the flat surface's critical
-# 8.4, the l = 2 pattern the fastest).
+# 8.4; on the sphere the l = 1 spot goes first, `docs/derivations/sphere_regulator_modes.py`).
+# `--regime friction` takes `SPHERE_FRICTION` instead: friction γ = 10 ≫ 2η/R² and a
+# normal friction ξ = 200 that holds the shape make l = 2 the fastest, and a tension that
+# saturates below c0 makes that pattern a ring rather than two polar caps.
 
 # %%
-flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
+if args.regime == "friction":
+    flow, chemistry = mechanochemistry.self_organised_sphere(
+        h, seed=args.seed, dt=0.002, max_dt=0.005, p=mechanochemistry.SPHERE_FRICTION
+    )
+else:
+    flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
 c = chemistry["c"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)
@@ -81,10 +98,23 @@ if args.restart:
 # %% [markdown]
 # ## What to measure
 # The ring is where the regulator is high: the nodes above the middle of its range. Its
-# radius is their mean distance from the z axis through the centre of the surface's bounding
-# box, its height their mean z above that centre (0 for a ring at the equator).
+# axis is z for the ring seed; from noise it is the direction along which the regulator is
+# lowest (the eigenvector of the smallest eigenvalue of the regulator's quadrupole
+# Σ (c − c̄) n nᵀ about the centre of the surface's bounding box). The ring's radius is the
+# high nodes' mean distance from that axis, its height their mean position along it (0 for
+# a ring at the equator).
 
 # %%
+
+
+def ring_axis(xs, cs, centre):
+    if args.seed == "ring":
+        return np.array([0.0, 0.0, 1.0])
+    n = xs - centre
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    quadrupole = np.einsum("k,ki,kj->ij", cs - cs.mean(), n, n)
+    axis = np.linalg.eigh(quadrupole)[1][:, 0]
+    return axis * np.sign(axis[np.argmax(abs(axis))])  # the same on every rank
 
 
 def measures():
@@ -94,7 +124,9 @@ def measures():
     xs, cs = np.concatenate(comm.allgather(x)), np.concatenate(comm.allgather(cv))
     centre = (xs.max(axis=0) + xs.min(axis=0)) / 2  # of the bounding box (nodes cluster)
     high = cs > (cs.max() + cs.min()) / 2
-    rho = np.hypot(xs[:, 0] - centre[0], xs[:, 1] - centre[1])
+    axis = ring_axis(xs, cs, centre)
+    along = (xs - centre) @ axis
+    rho = np.linalg.norm(xs - centre - along[:, None] * axis, axis=1)
     saved = flow.u.x.array.copy()
     flow.u.x.array[:] = 0.0
     vol = comm.allreduce(compat.assemble_scalar(volume_form), op=MPI.SUM)
@@ -102,8 +134,8 @@ def measures():
     return {
         "time": flow.time,
         "ring_radius": float(rho[high].mean()),
-        "ring_height": float(xs[high, 2].mean() - centre[2]),
-        "centre": centre,
+        "ring_height": float(along[high].mean()),
+        "centre": (centre, axis),
         "regulator_max": float(cs.max()),
         "regulator_min": float(cs.min()),
         "volume_change": vol / volume.target - 1,
@@ -112,7 +144,7 @@ def measures():
 
 def record(entry=None):
     row = measures()
-    centre = row.pop("centre")
+    view = row.pop("centre")
     row.update(
         snes_iterations=entry.iterations if entry else 0,
         dofs=flow.problem.solver.dofs,
@@ -122,7 +154,7 @@ def record(entry=None):
     rows.append(row)
     io.write_csv(out / "self_organised_constriction.csv", rows, comm)
     output.write(flow.time)
-    return row, centre
+    return row, view
 
 
 # %% [markdown]
@@ -138,10 +170,14 @@ frames = []
 REGULATOR = (0.5, 3.0)  # c / c0, one scale for every frame
 
 
-def frame(label, centre):
-    """A side view centred on the surface, the regulator on one colour scale throughout."""
+def frame(label, view):
+    """A side view centred on the surface, across the ring's axis, the regulator on one
+    colour scale throughout."""
+    centre, axis = view
     name = out / f"frame_{len(frames)}.png"
-    camera = [tuple(centre + np.array([6.0, 0.0, 0.0])), tuple(centre), (0.0, 0.0, 1.0)]
+    side = np.cross([0.0, 1.0, 0.0] if abs(axis[1]) < 0.9 else [1.0, 0.0, 0.0], axis)
+    side /= np.linalg.norm(side)
+    camera = [tuple(centre + 6.0 * side), tuple(centre), tuple(axis)]
     plotting.snapshot(
         flow.x, name, scalar=c, name="regulator", camera=camera, clim=REGULATOR, scalar_bar=False
     )
@@ -156,10 +192,10 @@ triggers = [
 if args.restart:  # the frames up to the checkpoint, and the triggers not yet fired
     frames = [tuple(f) for f in io.read_json(out / "frames.json", comm) if f[2] <= flow.time + 1e-9]
     triggers = [t for t in triggers if not any(f[1].endswith(t[0]) for f in frames)]
-    centre = measures()["centre"]
+    view = measures()["centre"]
 else:
-    row, centre = record()
-    frame("t = 0", centre)
+    row, view = record()
+    frame("t = 0", view)
 try:
     # a spot instead of a ring (--seed noise) collapses: stop at 20 c0, the steps crawl there
     while (
@@ -168,7 +204,7 @@ try:
         and rows[-1]["regulator_max"] < 20.0
     ):
         entry = flow.step()
-        row, centre = record(entry)
+        row, view = record(entry)
         say(
             entry.line() + f", ring radius {row['ring_radius']:.3f} at height "
             f"{row['ring_height']:.3f}, regulator {row['regulator_max']:.2f}"
@@ -176,11 +212,11 @@ try:
         if flow.steps % 10 == 0:
             flow.checkpoint(out / "checkpoint")
         if triggers and triggers[0][1](row):
-            frame(f"t = {flow.time:.2f}: {triggers.pop(0)[0]}", centre)
+            frame(f"t = {flow.time:.2f}: {triggers.pop(0)[0]}", view)
 except (MeshQualityError, TimeStepError) as error:
     say(f"stopped: {error}")
 if not frames or frames[-1][2] < flow.time:  # the end, unless a frame is of it already
-    frame(f"t = {flow.time:.2f}: ring {rows[-1]['ring_radius']:.2f} R", centre)
+    frame(f"t = {flow.time:.2f}: ring {rows[-1]['ring_radius']:.2f} R", view)
 
 # %% [markdown]
 # ## The picture
@@ -198,7 +234,7 @@ if comm.rank == 0:
             (t, [r["ring_height"] for r in rows], "ring height above the centre / R"),
         ],
         out / "self_organised_constriction.png",
-        title=f"a contractile ring that makes itself (seed: {args.seed}), side views",
+        title=f"a ring that makes itself (seed: {args.seed}, {args.regime}), side views",
         xlabel="time (viscous units)",
         ylabel="ring radius, height / R",
         colorbar=("regulator c / c0", REGULATOR, "viridis"),

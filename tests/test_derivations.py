@@ -153,3 +153,12 @@ def test_sphere_regulator_modes_make_the_spot_go_first():
     _, (s1, s2, s3) = ns["ring_window"](100.0, 2.0, gamma=10.0)
     assert s2 > 0 > max(s1, s3)
     assert ns["ring_window"](100.0, 2.0, gamma=1.5)[1][1] < 0  # γR² < 2η: no window
+    # SPHERE_FRICTION: l = 2 the fastest, and the quadratic order picks a ring; SPHERE's
+    # c_sat = c0 leaves the choice to higher orders
+    f = mechanochemistry.SPHERE_FRICTION
+    P = f["dmu0"] * f["c_sat"] / (1 + f["c_sat"]) ** 2
+    viscous = dict(eta=f["eta"], eta_b=f["eta_b"], R=f["R"], gamma=f["gamma"])
+    rates = [ns["rate"](ell, P, f["D"], f["k"], **viscous) for ell in (1, 2, 3)]
+    assert np.argmax(rates) == 1 and rates[1] > 3 * max(rates[0], rates[2])
+    (at_c0, cube), (friction, _) = (ns["quadratic_coefficient"](s) for s in (1.0, f["c_sat"]))
+    assert cube > 0 and abs(at_c0) < 1e-15 and friction < 0

@@ -30,6 +30,18 @@ exceeds the l = 1 one only when 3(2η_b + γR²) > 6η_b + 4η + γR², that is 
 needs the friction to dominate the shear viscosity on the cell's scale (hydrodynamic length
 √(η/γ) < R/√2), and then D and k to cut l = 1 and l ≥ 3 off (`ring_window`).
 
+**Ring or caps** (the pattern's weakly nonlinear choice, same setting). For δc = a Y_2^0 the
+quadratic terms of the balance, −∇·(δc v₁) with v₁ = ∇(T′δc/r_2) and −c0 ∇·v₂ with v₂ the flow
+of T″δc²/2, project on Y_2^0 as
+
+    ȧ = σ_2 a + (λ_2 / 2R² r_2) (T′ + c0 T″) ⟨(Y_2^0)³⟩ a²,    ⟨(Y_2^0)³⟩ > 0,
+
+so T′ + c0 T″ > 0 (aggregation growing with c) favours a > 0, the regulator high at both
+poles (two caps), and T′ + c0 T″ < 0 favours a < 0, high on the equator: a ring. For
+T = Δμ0 c/(c + c_s), T′ + c0 T″ = Δμ0 c_s (c_s − c0)/(c0 + c_s)³ (`quadratic_coefficient`):
+zero for the demo's c_s = c0, where the quadratic order does not choose; negative for
+c_s < c0, which is what `SPHERE_FRICTION` takes (c_s = 0.3 c0).
+
 What this does not cover, measured with the 3D code (see the README's
 `self_organised_constriction`): with the normal flow free (ξ = 1) a tension pattern also
 moves the surface along its normal, and l = 1 grows far faster than σ_1 (the normal motion
@@ -109,7 +121,24 @@ def ring_window(P, D, eta=1.0, eta_b=1.0, gamma=1.0, R=1.0):
     return k, tuple(v - k for v in s)
 
 
+def quadratic_coefficient(c_sat, c0=1.0):
+    """T′ + c0 T″ at c0 for T = c/(c + c_sat) (sympy, then a float), and ⟨(Y_2^0)³⟩ over
+    the unit sphere (> 0): their product's sign picks caps (> 0) or a ring (< 0)."""
+    c, cs = sp.symbols("c c_s", positive=True)
+    T = c / (c + cs)
+    coefficient = (sp.diff(T, c) + c * sp.diff(T, c, 2)).subs(c, c0)
+    assert sp.simplify(coefficient - cs * (cs - c0) / (c0 + cs) ** 3) == 0
+    y20 = sp.sqrt(sp.Rational(5, 4) / sp.pi) * sp.legendre(2, sp.cos(th))
+    cube = sp.integrate(sp.integrate(y20**3 * sp.sin(th), (th, 0, sp.pi)), (ph, 0, 2 * sp.pi))
+    return float(coefficient.subs(cs, c_sat)), float(cube)
+
+
 if __name__ == "__main__":
     print("resistance checked for l = 1 … 5:", check_resistance())
     print("SPHERE rates σ_1..σ_4:", [round(rate(ell, 12.0, 0.05, 3.6), 3) for ell in (1, 2, 3, 4)])
     print("ring window γ = 10, P = 100, D = 2:", ring_window(100.0, 2.0, gamma=10.0))
+    print(
+        "T' + c0 T'', <Y20^3> for c_sat = 1, 0.3:",
+        quadratic_coefficient(1.0),
+        quadratic_coefficient(0.3),
+    )

@@ -149,6 +149,15 @@ SPHERE = dict(R=1.0, eta=1.0, eta_b=1.0, eta_c=0.01, kappa=0.01, gamma=1.0, xi=1
 SPHERE.update(D=0.05, k=3.6, c0=1.0, dmu0=48.0, noise=0.02, seed=7)
 
 
+# The friction-dominated sphere (docs/derivations/sphere_regulator_modes.py): γR² > 2η and a
+# normal friction ξ that holds the shape make l = 2 far the fastest (held round: σ_1, σ_2,
+# σ_3 = 0.7, 6.0, 1.5 at P = c0 T'(c0) = 100; rates of 30 cancel there, so Δt ≤ 0.005), and
+# a tension c/(c + c_sat) saturating below c0 (T' + c0 T'' < 0 at c0) makes the l = 2 pattern
+# settle as a ring, not as two polar caps.
+SPHERE_FRICTION = dict(SPHERE, gamma=10.0, xi=200.0, D=2.0, k=12.0, c_sat=0.3)
+SPHERE_FRICTION.update(dmu0=100.0 * (1.0 + 0.3) ** 2 / 0.3)
+
+
 def noise(x, p=SPHERE):
     """A fixed smooth random field of unit size (plane waves of random directions and
     phases, |k| 2 … 4 / R): the same on any rank count, no pattern prescribed."""
@@ -191,7 +200,7 @@ def self_organised_sphere(h, comm=None, dt=0.02, max_dt=0.05, p=SPHERE, seed="no
     laws = [
         ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
         Helfrich(kappa=p["kappa"]),
-        ActiveSurface(p["dmu0"] * c / (c + c0), zeta=1.0),
+        ActiveSurface(p["dmu0"] * c / (c + p.get("c_sat", c0)), zeta=1.0),
     ]
     loads = [TangentialFriction(p["gamma"]), NormalFriction(p["xi"])]
     flow = Flow(
