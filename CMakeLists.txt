@@ -34,6 +34,22 @@ foreach(demo ${DEMOS})
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# the self-organised sphere from noise in the friction regime must make a ring (its
+# quadrupole's ring-likeness, 0.976 measured at --quick; the viscous regime's spot: 0.028)
+add_test(NAME demo-self_organised_constriction-noise
+         COMMAND ${MPIEXEC} -n 2 ${PYTHON} demos/self_organised_constriction.py --quick
+                 --seed noise --regime friction
+                 --out ${CMAKE_BINARY_DIR}/demo-output/self_organised_constriction_noise
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(demo-self_organised_constriction-noise PROPERTIES FIXTURES_SETUP noise_ring)
+add_test(NAME demo-self_organised_constriction-noise-is-a-ring
+         COMMAND ${PYTHON} scripts/expect_row.py
+                 ${CMAKE_BINARY_DIR}/demo-output/self_organised_constriction_noise/self_organised_constriction.csv
+                 "ring_likeness>0.9" "regulator_max>1.8"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(demo-self_organised_constriction-noise-is-a-ring
+                     PROPERTIES FIXTURES_REQUIRED noise_ring)
+
 # a demo killed with SIGKILL mid-run and restarted from its checkpoint, on the same and on
 # another number of ranks, against a run left alone (scripts/kill_restart.py)
 foreach(ranks "2;2" "2;1" "1;2")

@@ -102,18 +102,26 @@ if args.restart:
 # lowest (the eigenvector of the smallest eigenvalue of the regulator's quadrupole
 # Σ (c − c̄) n nᵀ about the centre of the surface's bounding box). The ring's radius is the
 # high nodes' mean distance from that axis, its height their mean position along it (0 for
-# a ring at the equator).
+# a ring at the equator). Whether the high regulator is a ring at all: its quadrupole's
+# ring-likeness (1 for a ring, 0 for two polar caps).
 
 # %%
 
 
-def ring_axis(xs, cs, centre):
-    if args.seed == "ring":
-        return np.array([0.0, 0.0, 1.0])
+def quadrupole(xs, cs, centre):
+    """Eigenvalues (ascending) and eigenvectors of Σ (c − c̄) n nᵀ, n the unit directions
+    from the centre; ring-likeness (λ₂ − λ₁)/(λ₃ − λ₁): 1 for a ring (−1, ½, ½), 0 for two
+    polar caps (−½, −½, 1), ½ for a saddle (−1, 0, 1)."""
     n = xs - centre
     n /= np.linalg.norm(n, axis=1)[:, None]
-    quadrupole = np.einsum("k,ki,kj->ij", cs - cs.mean(), n, n)
-    axis = np.linalg.eigh(quadrupole)[1][:, 0]
+    values, vectors = np.linalg.eigh(np.einsum("k,ki,kj->ij", cs - cs.mean(), n, n))
+    return vectors, (values[1] - values[0]) / (values[2] - values[0])
+
+
+def ring_axis(vectors):
+    if args.seed == "ring":
+        return np.array([0.0, 0.0, 1.0])
+    axis = vectors[:, 0]  # where the regulator is lowest
     return axis * np.sign(axis[np.argmax(abs(axis))])  # the same on every rank
 
 
@@ -124,7 +132,8 @@ def measures():
     xs, cs = np.concatenate(comm.allgather(x)), np.concatenate(comm.allgather(cv))
     centre = (xs.max(axis=0) + xs.min(axis=0)) / 2  # of the bounding box (nodes cluster)
     high = cs > (cs.max() + cs.min()) / 2
-    axis = ring_axis(xs, cs, centre)
+    vectors, ring_likeness = quadrupole(xs, cs, centre)
+    axis = ring_axis(vectors)
     along = (xs - centre) @ axis
     rho = np.linalg.norm(xs - centre - along[:, None] * axis, axis=1)
     saved = flow.u.x.array.copy()
@@ -135,6 +144,7 @@ def measures():
         "time": flow.time,
         "ring_radius": float(rho[high].mean()),
         "ring_height": float(along[high].mean()),
+        "ring_likeness": float(ring_likeness),
         "centre": (centre, axis),
         "regulator_max": float(cs.max()),
         "regulator_min": float(cs.min()),
