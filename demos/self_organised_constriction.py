@@ -109,9 +109,9 @@ if args.restart:
 
 
 def quadrupole(xs, cs, centre):
-    """Eigenvalues (ascending) and eigenvectors of Σ (c − c̄) n nᵀ, n the unit directions
-    from the centre; ring-likeness (λ₂ − λ₁)/(λ₃ − λ₁): 1 for a ring (−1, ½, ½), 0 for two
-    polar caps (−½, −½, 1), ½ for a saddle (−1, 0, 1)."""
+    """The eigenvectors of Σ (c − c̄) n nᵀ (n the unit directions from the centre; columns,
+    eigenvalues λ₁ ≤ λ₂ ≤ λ₃) and its ring-likeness (λ₂ − λ₁)/(λ₃ − λ₁): 1 for a ring
+    (−1, ½, ½), 0 for two polar caps (−½, −½, 1), ½ for a saddle (−1, 0, 1)."""
     n = xs - centre
     n /= np.linalg.norm(n, axis=1)[:, None]
     values, vectors = np.linalg.eigh(np.einsum("k,ki,kj->ij", cs - cs.mean(), n, n))
@@ -145,7 +145,7 @@ def measures():
         "ring_radius": float(rho[high].mean()),
         "ring_height": float(along[high].mean()),
         "ring_likeness": float(ring_likeness),
-        "centre": (centre, axis),
+        "view": (centre, axis),
         "regulator_max": float(cs.max()),
         "regulator_min": float(cs.min()),
         "volume_change": vol / volume.target - 1,
@@ -154,7 +154,7 @@ def measures():
 
 def record(entry=None):
     row = measures()
-    view = row.pop("centre")
+    view = row.pop("view")
     row.update(
         snes_iterations=entry.iterations if entry else 0,
         dofs=flow.problem.solver.dofs,
@@ -202,7 +202,7 @@ triggers = [
 if args.restart:  # the frames up to the checkpoint, and the triggers not yet fired
     frames = [tuple(f) for f in io.read_json(out / "frames.json", comm) if f[2] <= flow.time + 1e-9]
     triggers = [t for t in triggers if not any(f[1].endswith(t[0]) for f in frames)]
-    view = measures()["centre"]
+    view = measures()["view"]
 else:
     row, view = record()
     frame("t = 0", view)
