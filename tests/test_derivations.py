@@ -143,7 +143,7 @@ def test_sphere_regulator_modes_make_the_spot_go_first():
     from fenics_active.validation import mechanochemistry
 
     p = mechanochemistry.SPHERE
-    P = p["dmu0"] / 4  # c0 T'(c0) of T = Δμ0 c / (c + c0)
+    P = mechanochemistry.activity_number(p)
     viscous = dict(eta=p["eta"], eta_b=p["eta_b"], R=p["R"])
     rates = [ns["rate"](ell, P, p["D"], p["k"], gamma=p["gamma"], **viscous) for ell in (1, 2, 3)]
     assert np.allclose(rates, (4.3, 2.6455, 2.0609), atol=1e-4)
@@ -156,7 +156,7 @@ def test_sphere_regulator_modes_make_the_spot_go_first():
     # SPHERE_FRICTION: l = 2 the fastest, and the quadratic order picks a ring; SPHERE's
     # c_sat = c0 leaves the choice to higher orders
     f = mechanochemistry.SPHERE_FRICTION
-    P = f["dmu0"] * f["c_sat"] / (1 + f["c_sat"]) ** 2
+    P = mechanochemistry.activity_number(f)
     viscous = dict(eta=f["eta"], eta_b=f["eta_b"], R=f["R"], gamma=f["gamma"])
     rates = [ns["rate"](ell, P, f["D"], f["k"], **viscous) for ell in (1, 2, 3)]
     assert np.argmax(rates) == 1 and rates[1] > 3 * max(rates[0], rates[2])

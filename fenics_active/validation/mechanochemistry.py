@@ -158,6 +158,13 @@ SPHERE_FRICTION = dict(SPHERE, gamma=10.0, xi=200.0, D=2.0, k=12.0, c_sat=0.3)
 SPHERE_FRICTION.update(dmu0=100.0 * (1.0 + 0.3) ** 2 / 0.3)
 
 
+def activity_number(p):
+    """P = c0 T'(c0) of the tension T = Δμ0 c/(c + c_sat) (c_sat = c0 unless given): the
+    activity the growth rates of `docs/derivations/sphere_regulator_modes.py` take."""
+    c0, cs = p["c0"], p.get("c_sat", p["c0"])
+    return p["dmu0"] * c0 * cs / (c0 + cs) ** 2
+
+
 def noise(x, p=SPHERE):
     """A fixed smooth random field of unit size (plane waves of random directions and
     phases, |k| 2 … 4 / R): the same on any rank count, no pattern prescribed."""
