@@ -29,10 +29,11 @@
 # the up-down mode of the `cortex-ring` case); from noise the regulator gathers into one
 # spot instead: the l = 1 pattern costs no shear on a sphere and outgrows the ring's l = 2
 # (`docs/derivations/sphere_regulator_modes.py`). With `--regime friction` (friction
-# dominating the shear viscosity, a normal friction that holds the shape, a tension that
-# saturates below c0) noise makes a ring, which holds, oscillates along its axis and slides
-# towards a pole without constricting: a ring from noise that also constricts is not what
-# this model makes.
+# dominating the shear viscosity, a normal friction that holds the shape, a switch-like
+# tension c⁴/(c⁴ + c_s⁴) that saturates inside the ring) noise makes a ring, which holds
+# and contracts while the cell lengthens, from 0.91 R to 0.76 R by t = 1.59, where the
+# steps stop converging at every Δt (see the README): the ring starts to constrict, and the
+# run does not reach a division.
 #
 # Run: `mpirun -n 2 python demos/self_organised_constriction.py [--quick] [--seed noise]
 # [--regime friction] [--restart]`. Output in `output/self_organised_constriction/`: XDMF
@@ -61,6 +62,9 @@ parser.add_argument(
     default="viscous",
     help="mechanochemistry.SPHERE, or SPHERE_FRICTION: l = 2 first and a ring from noise",
 )
+parser.add_argument(
+    "--t-end", type=float, help="end time (1.5 with --quick, else 4 viscous, 3 friction)"
+)
 parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
 parser.add_argument("--out", default="output/self_organised_constriction")
 args, _ = parser.parse_known_args()
@@ -69,6 +73,7 @@ say = solvers.root_print(comm)
 out = pathlib.Path(args.out)
 t_start = time.perf_counter()
 h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0 if args.regime == "viscous" else 3.0)
+t_end = args.t_end or t_end
 
 # %% [markdown]
 # ## The sphere, its laws and its regulator
@@ -76,8 +81,9 @@ h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0 if args.regime == "viscous" 
 # `mechanochemistry.SPHERE`: P = ζΔμ0 f'(c0) c0 = 12 against the flat surface's critical
 # 8.4; on the sphere the l = 1 spot goes first, `docs/derivations/sphere_regulator_modes.py`).
 # `--regime friction` takes `SPHERE_FRICTION` instead: friction γ = 10 ≫ 2η/R² and a
-# normal friction ξ = 200 that holds the shape make l = 2 the fastest, and a tension that
-# saturates below c0 makes that pattern a ring rather than two polar caps.
+# normal friction ξ = 200 that holds the shape make l = 2 the fastest; a tension
+# c⁴/(c⁴ + c_s⁴) with c_s = 0.8 c0 makes that pattern a ring rather than two polar caps, and
+# its saturation keeps the ring from gathering into a spot along its length.
 
 # %%
 if args.regime == "friction":

@@ -153,12 +153,19 @@ def test_sphere_regulator_modes_make_the_spot_go_first():
     _, (s1, s2, s3) = ns["ring_window"](100.0, 2.0, gamma=10.0)
     assert s2 > 0 > max(s1, s3)
     assert ns["ring_window"](100.0, 2.0, gamma=1.5)[1][1] < 0  # γR² < 2η: no window
-    # SPHERE_FRICTION: l = 2 the fastest, and the quadratic order picks a ring; SPHERE's
-    # c_sat = c0 leaves the choice to higher orders
+    # SPHERE_FRICTION: l = 2 the fastest, the quadratic order picks a ring (SPHERE's
+    # c_sat = c0 leaves the choice to higher orders), and inside a ring at 1.65 c0 (measured)
+    # the switch-like tension's drive is a quarter of P, against 0.73 for c/(c + 0.3 c0)
     f = mechanochemistry.SPHERE_FRICTION
     P = mechanochemistry.activity_number(f)
     viscous = dict(eta=f["eta"], eta_b=f["eta_b"], R=f["R"], gamma=f["gamma"])
     rates = [ns["rate"](ell, P, f["D"], f["k"], **viscous) for ell in (1, 2, 3)]
     assert np.argmax(rates) == 1 and rates[1] > 3 * max(rates[0], rates[2])
-    (at_c0, cube), (friction, _) = (ns["quadratic_coefficient"](s) for s in (1.0, f["c_sat"]))
+    at_c0, cube = ns["quadratic_coefficient"](1.0)
+    friction, _ = ns["quadratic_coefficient"](f["c_sat"], n=f["hill"])
     assert cube > 0 and abs(at_c0) < 1e-15 and friction < 0
+    assert abs(ns["quadratic_coefficient"](0.3)[0] - 0.3 * (0.3 - 1) / 1.3**3) < 1e-12
+    x = (1 / f["c_sat"]) ** f["hill"]  # P/Δμ0 = n x/(1 + x)², the closed form
+    assert abs(P / f["dmu0"] - f["hill"] * x / (1 + x) ** 2) < 1e-12
+    inside = ns["saturation"](1.65, f["c_sat"], n=f["hill"])
+    assert inside < 0.25 < 0.7 < ns["saturation"](1.65, 0.3) < 0.75

@@ -38,9 +38,15 @@ of T″δc²/2, project on Y_2^0 as
 
 so T′ + c0 T″ > 0 (aggregation growing with c) favours a > 0, the regulator high at both
 poles (two caps), and T′ + c0 T″ < 0 favours a < 0, high on the equator: a ring. For
-T = Δμ0 c/(c + c_s), T′ + c0 T″ = Δμ0 c_s (c_s − c0)/(c0 + c_s)³ (`quadratic_coefficient`):
-zero for the demo's c_s = c0, where the quadratic order does not choose; negative for
-c_s < c0, which is what `SPHERE_FRICTION` takes (c_s = 0.3 c0).
+T = Δμ0 cⁿ/(cⁿ + c_sⁿ), c0 (T′ + c0 T″) = Δμ0 n² x (1 − x)/(1 + x)³ with x = (c0/c_s)ⁿ
+(`quadratic_coefficient`; for n = 1 that is Δμ0 c0 c_s (c_s − c0)/(c0 + c_s)³): zero for the
+demo's c_s = c0, where the quadratic order does not choose; negative for c_s < c0 at any n.
+
+**A ring that holds** (beyond the quadratic order): inside a ring at level c the drive that
+would gather it into a spot along its length is c T′(c), not P (`saturation`). For
+c/(c + 0.3 c0) it is still 0.73 P at 1.65 c0, and more activity broke such rings into beads
+and a spot; `SPHERE_FRICTION` takes the switch-like n = 4, c_s = 0.8 c0, where it is 0.24 P
+and the ring's tension is 5.9 times the poles' (1.65 against 0.53 c0, measured).
 
 What this does not cover, measured with the 3D code (see the README's
 `self_organised_constriction`): with the normal flow free (ξ = 1) a tension pattern also
@@ -121,16 +127,31 @@ def ring_window(P, D, eta=1.0, eta_b=1.0, gamma=1.0, R=1.0):
     return k, tuple(v - k for v in s)
 
 
-def quadratic_coefficient(c_sat, c0=1.0):
-    """T′ + c0 T″ at c0 for T = c/(c + c_sat) (sympy, then a float), and ⟨(Y_2^0)³⟩ over
-    the unit sphere (> 0): their product's sign picks caps (> 0) or a ring (< 0)."""
-    c, cs = sp.symbols("c c_s", positive=True)
-    T = c / (c + cs)
-    coefficient = (sp.diff(T, c) + c * sp.diff(T, c, 2)).subs(c, c0)
-    assert sp.simplify(coefficient - cs * (cs - c0) / (c0 + cs) ** 3) == 0
+def quadratic_coefficient(c_sat, c0=1.0, n=1):
+    """c0 (T′ + c0 T″) at c0 for T = c^n/(c^n + c_sat^n) (sympy, then a float), and
+    ⟨(Y_2^0)³⟩ over the unit sphere (> 0): their product's sign picks caps (> 0) or a ring
+    (< 0). Closed form n² x (1 − x)/(1 + x)³, x = (c0/c_sat)^n, asserted; P/Δμ0 = n x/(1 + x)²
+    (`activity_number`)."""
+    c, cs, x = sp.symbols("c c_s x", positive=True)
+    T = c**n / (c**n + cs**n)
+    coefficient = c0 * (sp.diff(T, c) + c * sp.diff(T, c, 2)).subs(c, c0)
+    closed = n**2 * x * (1 - x) / (1 + x) ** 3
+    assert sp.simplify(coefficient.subs(cs, c0 * x ** sp.Rational(-1, n)) - closed) == 0
     y20 = sp.sqrt(sp.Rational(5, 4) / sp.pi) * sp.legendre(2, sp.cos(th))
     cube = sp.integrate(sp.integrate(y20**3 * sp.sin(th), (th, 0, sp.pi)), (ph, 0, 2 * sp.pi))
     return float(coefficient.subs(cs, c_sat)), float(cube)
+
+
+def saturation(c, c_sat, c0=1.0, n=1):
+    """c T′(c) / (c0 T′(c0)) for T = c^n/(c^n + c_sat^n): the activity a regulator level c
+    feels, relative to the uniform state's. Inside a ring (c > c0) it is what drives the
+    ring's own break-up along its length; a steep saturation (large n) makes it small."""
+
+    def drive(level):
+        x = (level / c_sat) ** n
+        return n * x / (1 + x) ** 2
+
+    return drive(c) / drive(c0)
 
 
 if __name__ == "__main__":
@@ -138,7 +159,13 @@ if __name__ == "__main__":
     print("SPHERE rates σ_1..σ_4:", [round(rate(ell, 12.0, 0.05, 3.6), 3) for ell in (1, 2, 3, 4)])
     print("ring window γ = 10, P = 100, D = 2:", ring_window(100.0, 2.0, gamma=10.0))
     print(
-        "T' + c0 T'', <Y20^3> for c_sat = 1, 0.3:",
+        "c0 (T' + c0 T''), <Y20^3> for c_sat = 1; 0.3; 0.8 with n = 4:",
         quadratic_coefficient(1.0),
         quadratic_coefficient(0.3),
+        quadratic_coefficient(0.8, n=4),
+    )
+    print(
+        "c T'(c)/P at 1.65 c0, n = 1 c_s = 0.3; n = 4 c_s = 0.8:",
+        saturation(1.65, 0.3),
+        saturation(1.65, 0.8, n=4),
     )

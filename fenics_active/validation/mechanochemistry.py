@@ -152,17 +152,27 @@ SPHERE.update(D=0.05, k=3.6, c0=1.0, dmu0=48.0, noise=0.02, seed=7)
 # The friction-dominated sphere (docs/derivations/sphere_regulator_modes.py): γR² > 2η and a
 # normal friction ξ that holds the shape make l = 2 far the fastest (held round: σ_1, σ_2,
 # σ_3 = 0.7, 6.0, 1.5 at P = c0 T'(c0) = 100; rates of 30 cancel there, so Δt ≤ 0.005), and
-# a tension c/(c + c_sat) saturating below c0 (T' + c0 T'' < 0 at c0) makes the l = 2 pattern
-# settle as a ring, not as two polar caps.
-SPHERE_FRICTION = dict(SPHERE, gamma=10.0, xi=200.0, D=2.0, k=12.0, c_sat=0.3)
-SPHERE_FRICTION.update(dmu0=100.0 * (1.0 + 0.3) ** 2 / 0.3)
+# a switch-like tension c⁴/(c⁴ + c_sat⁴) with c_sat < c0 (T' + c0 T'' < 0 at c0) makes the
+# l = 2 pattern settle as a ring, not as two polar caps, which its saturation (c T'(c) a
+# quarter of P inside the ring) keeps from gathering into a spot along its length.
+SPHERE_FRICTION = dict(SPHERE, gamma=10.0, xi=200.0, D=2.0, k=12.0, c_sat=0.8, hill=4)
+SPHERE_FRICTION.update(dmu0=100.0 * (1.0 + 0.8**4) ** 2 / (4 * 0.8**4))
+
+
+def tension_shape(c, p):
+    """f(c) of the tension T = Δμ0 f(c): c^n/(c^n + c_sat^n), n = p["hill"] (1 unless given),
+    c_sat = c0 unless given; ``c`` a number, an array or UFL."""
+    cs, n = p.get("c_sat", p["c0"]), p.get("hill", 1)
+    if n == 1:
+        return c / (c + cs)
+    return c**n / (c**n + cs**n)
 
 
 def activity_number(p):
-    """P = c0 T'(c0) of the tension T = Δμ0 c/(c + c_sat) (c_sat = c0 unless given): the
-    activity the growth rates of `docs/derivations/sphere_regulator_modes.py` take."""
-    c0, cs = p["c0"], p.get("c_sat", p["c0"])
-    return p["dmu0"] * c0 * cs / (c0 + cs) ** 2
+    """P = c0 T'(c0) = Δμ0 n (c0 c_sat)^n/(c0^n + c_sat^n)² of `tension_shape`: the activity
+    the growth rates of `docs/derivations/sphere_regulator_modes.py` take."""
+    c0, cs, n = p["c0"], p.get("c_sat", p["c0"]), p.get("hill", 1)
+    return p["dmu0"] * n * (c0 * cs) ** n / (c0**n + cs**n) ** 2
 
 
 def noise(x, p=SPHERE):
@@ -207,7 +217,7 @@ def self_organised_sphere(h, comm=None, dt=0.02, max_dt=0.05, p=SPHERE, seed="no
     laws = [
         ViscousSurface(eta=p["eta"], eta_b=p["eta_b"], eta_c=p["eta_c"]),
         Helfrich(kappa=p["kappa"]),
-        ActiveSurface(p["dmu0"] * c / (c + p.get("c_sat", c0)), zeta=1.0),
+        ActiveSurface(p["dmu0"] * tension_shape(c, p), zeta=1.0),
     ]
     loads = [TangentialFriction(p["gamma"]), NormalFriction(p["xi"])]
     flow = Flow(
