@@ -45,7 +45,7 @@ set_tests_properties(demo-self_organised_constriction-noise PROPERTIES FIXTURES_
 add_test(NAME demo-self_organised_constriction-noise-is-a-ring
          COMMAND ${PYTHON} scripts/expect_row.py
                  ${CMAKE_BINARY_DIR}/demo-output/self_organised_constriction_noise/self_organised_constriction.csv
-                 "ring_likeness>0.9" "regulator_max>1.25" "ring_radius<0.85"
+                 "ring_likeness>0.9" "regulator_max>1.5" "ring_radius<0.85"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(demo-self_organised_constriction-noise-is-a-ring
                      PROPERTIES FIXTURES_REQUIRED noise_ring)

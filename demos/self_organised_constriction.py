@@ -31,9 +31,9 @@
 # (`docs/derivations/sphere_regulator_modes.py`). With `--regime friction` (friction
 # dominating the shear viscosity, a normal friction that holds the shape, a switch-like
 # tension c⁴/(c⁴ + c_s⁴) that saturates inside the ring) noise makes a ring, which holds
-# and contracts while the cell lengthens, from 0.91 R to 0.76 R by t = 1.59, where the
-# steps stop converging at every Δt (see the README): the ring starts to constrict, and the
-# run does not reach a division.
+# and contracts while the cell lengthens into a capsule, from 0.92 R to 0.67 R by t ≈ 4,
+# and stalls there (see the README): the ring constricts by a third, and the cell does not
+# divide.
 #
 # Run: `mpirun -n 2 python demos/self_organised_constriction.py [--quick] [--seed noise]
 # [--regime friction] [--restart]`. Output in `output/self_organised_constriction/`: XDMF
@@ -63,7 +63,7 @@ parser.add_argument(
     help="mechanochemistry.SPHERE, or SPHERE_FRICTION: l = 2 first and a ring from noise",
 )
 parser.add_argument(
-    "--t-end", type=float, help="end time (1.5 with --quick, else 4 viscous, 3 friction)"
+    "--t-end", type=float, help="end time (1.5 with --quick, else 4 viscous, 6 friction)"
 )
 parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
 parser.add_argument("--out", default="output/self_organised_constriction")
@@ -72,7 +72,7 @@ comm = MPI.COMM_WORLD
 say = solvers.root_print(comm)
 out = pathlib.Path(args.out)
 t_start = time.perf_counter()
-h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0 if args.regime == "viscous" else 3.0)
+h, t_end = (0.4, 1.5) if args.quick else (0.25, 4.0 if args.regime == "viscous" else 6.0)
 t_end = args.t_end or t_end
 
 # %% [markdown]
@@ -179,7 +179,8 @@ def record(entry=None):
 # when the regulator exceeds 20 c0 (a collapsing spot), at `t_end`, or where the solver
 # cannot go on (the step falls below its minimum; the last
 # good state is on disk). Frames: the start, the ring when the regulator has doubled, the
-# ring half contracted, the end.
+# ring half contracted, the end (`--regime friction`, whose tension saturates: the start,
+# the ring formed, the ring at 0.7 R, the end).
 
 # %%
 frames = []
@@ -205,6 +206,11 @@ triggers = [
     ("regulator doubled", lambda r: r["regulator_max"] > 2.0),
     ("ring half contracted", lambda r: r["ring_radius"] < 0.6),
 ]
+if args.regime == "friction":  # its tension saturates: the regulator stays below 2 c0
+    triggers = [
+        ("ring formed", lambda r: r["ring_likeness"] > 0.95),
+        ("ring at 0.7 R", lambda r: r["ring_radius"] < 0.7),
+    ]
 if args.restart:  # the frames up to the checkpoint, and the triggers not yet fired
     frames = [tuple(f) for f in io.read_json(out / "frames.json", comm) if f[2] <= flow.time + 1e-9]
     triggers = [t for t in triggers if not any(f[1].endswith(t[0]) for f in frames)]

@@ -16,6 +16,16 @@ halving the twist divides the volume change by 4.6 and the radius error by 6.2. 
 enclosed volume is held (``keep_volume``), a uniform move along the normals then puts it
 back to its value before the slide (`TangentialSmoothing.restore_volume`).
 
+On P2 surfaces each edge's middle node is then put back at the middle of its own curved edge
+(`centre_edges`): the slides place the nodes in a harmonic map but do not keep a middle node
+half-way between its edge's ends, and nodes carried by a shearing flow drift along their
+edges. Measured on the friction sphere of `demos/self_organised_constriction.py` (h = 0.25):
+by t = 1.59 the middle nodes had drifted by up to 0.15 edge lengths and the P2 map's area
+element fell to 0.24 of its cell mean inside a few cells (a drift of 1/4 folds it at a corner),
+where the corner-based quality still read 0.51; Newton then stopped converging there at
+every Δt, its iterates differing in seven nodes. Centred, the same run steps on in 2
+iterations.
+
 Nodes of the surface's boundary and of edge conditions stay in place, except those on a
 symmetry plane (`boundary.Symmetry`), which slide along their edge within the plane: the
 material flows along a symmetry edge, and held nodes there would collect it
@@ -177,6 +187,35 @@ class TangentialSmoothing:
             self._T_space = dolfinx.fem.functionspace(self.V.mesh, ("Lagrange", degree, (3, 3)))
         return self._T_space
 
+    def centre_edges(self) -> float:
+        """On a P2 triangle surface, move each edge's middle node m along its edge's curve
+        x(s) = a + s (b − a) + 4 s (1 − s) w, w = m − (a + b)/2, to the point whose chord
+        coordinate is ½: s + 4δ s(1 − s) = ½ with δ = w·(b − a)/|b − a|², the root
+        s = 1/(1 + 4δ + √(1 + 16δ²)) (the same for either orientation of the edge). Held
+        nodes stay; middle nodes of symmetry-plane edges stay in the plane (a, b and m are in
+        it; their plane coordinate is kept exactly, as in `apply`). Other degrees: nothing.
+        Returns the largest |δ| found (all ranks)."""
+        if self.V.element.basix_element.degree != 2 or self.V.mesh.topology.cell_name() != (
+            "triangle"
+        ):
+            return 0.0
+        dm = self.V.dofmap.list
+        X = self.x.x.array.reshape(-1, 3)
+        new = X.copy()
+        drift = 0.0
+        for mid, i, j in ((3, 1, 2), (4, 0, 2), (5, 0, 1)):  # basix: edge k is opposite k
+            a, b, m = X[dm[:, i]], X[dm[:, j]], X[dm[:, mid]]
+            chord, w = b - a, m - (a + b) / 2
+            delta = np.einsum("ij,ij->i", w, chord) / np.einsum("ij,ij->i", chord, chord)
+            s = 1.0 / (1 + 4 * delta + np.sqrt(1 + 16 * delta**2))
+            new[dm[:, mid]] = a + s[:, None] * chord + (4 * s * (1 - s))[:, None] * w
+            drift = max(drift, float(np.abs(delta).max(initial=0.0)))
+        new[self.fixed] = X[self.fixed]
+        new[self.sliding, self.sliding_axis] = X[self.sliding, self.sliding_axis]
+        self.x.x.array[:] = new.reshape(-1)
+        self.x.x.scatter_forward()
+        return self.V.mesh.comm.allreduce(drift, op=MPI.MAX)
+
     def apply(self) -> float:
         """Redistribute; returns the largest nodal move (all ranks)."""
         T = self._basis()
@@ -201,6 +240,7 @@ class TangentialSmoothing:
         before = self._enclosed(self._volume[0]) if self._volume else None
         xv.axpy(1.0, d)
         self.x.x.scatter_forward()
+        self.centre_edges()
         if before is not None:
             self.restore_volume(before)
         move = d.norm(PETSc.NormType.INFINITY)

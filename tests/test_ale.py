@@ -232,3 +232,47 @@ def test_slides_do_not_leave_kinks_behind(comm):
         kinks[motion] = _median_kink_degrees(flow)
     print(f"median kink: start {start:.4f}°, after 10 steps {kinks}")
     assert kinks["ale"] < 1.6 * kinks["lagrangian"]  # measured from the slid surface: 2.19
+
+
+def _off_unit_sphere(x):
+    """max ||x(ξ)| − 1| over a lattice of 45 points in every cell of the P2 map x."""
+    P = x.x.array.reshape(-1, 3)[x.function_space.dofmap.list]
+    worst = 0.0
+    for u in np.linspace(0, 1, 9):
+        for v in np.linspace(0, 1 - u, max(2, round(9 * (1 - u)))):
+            w = 1 - u - v
+            phi = [
+                w * (2 * w - 1),
+                u * (2 * u - 1),
+                v * (2 * v - 1),
+                4 * u * v,
+                4 * w * v,
+                4 * w * u,
+            ]
+            point = np.einsum("k,ckd->cd", phi, P)
+            worst = max(worst, float(np.abs(np.linalg.norm(point, axis=1) - 1).max(initial=0.0)))
+    return x.function_space.mesh.comm.allreduce(worst, op=MPI.MAX)
+
+
+def test_middle_nodes_go_back_to_the_middle_of_their_curved_edges(comm):
+    """`TangentialSmoothing.centre_edges`: middle nodes slid along their edges by a tenth of
+    the chord (to the sphere arc's point there) come back to chord coordinate ½, each edge
+    alike from either cell, and the surface between the nodes comes closer to the sphere (a
+    slid middle node bends the P2 edge curve; a centred one is the interpolant's again)."""
+    mesh = sphere(radius=1.0, h=0.3, order=2, comm=comm).mesh
+    x = dolfinx.fem.Function(meshes.vector_space(mesh, 2))
+    x.interpolate(lambda p: p / np.linalg.norm(p, axis=0))
+    smoothing = TangentialSmoothing(x)
+    centred = _off_unit_sphere(x)
+    dm, X = x.function_space.dofmap.list, x.x.array.reshape(-1, 3)
+    a, b = X[dm[:, 1]], X[dm[:, 2]]  # edge 0 of each cell: (1, 2), middle node 3
+    arc = a + 0.6 * (b - a)
+    X[dm[:, 3]] = arc / np.linalg.norm(arc, axis=1)[:, None]
+    x.x.scatter_forward()  # an edge slid both ways by its two cells: the owner's value
+    slid = _off_unit_sphere(x)
+    drift = smoothing.centre_edges()
+    assert 0.08 < drift < 0.12
+    assert smoothing.centre_edges() < 1e-12  # every edge centred, from either side
+    after = _off_unit_sphere(x)
+    print("drift", drift, "off the sphere: interpolant", centred, "slid", slid, "after", after)
+    assert after < 0.6 * slid  # measured 0.49
