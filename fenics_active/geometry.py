@@ -107,13 +107,25 @@ def _cell_rotation(geom: SurfaceGeometry, reference_normal, side):
     return _rotation_in_edge_frame(ufl.grad(geom.x)(side), c, t, stretch, geom.n(side))
 
 
+def _boundary_edge_frame(geom: SurfaceGeometry, reference_normal):
+    """(F τ_0, |F τ_0|) of a boundary edge: the mapped reference tangent and its length."""
+    nu0 = ufl.FacetNormal(geom.mesh)
+    t = ufl.dot(ufl.grad(geom.x), ufl.cross(reference_normal, nu0))
+    return t, ufl.sqrt(ufl.dot(t, t))
+
+
+def boundary_edge_tangent(geom: SurfaceGeometry, reference_normal):
+    """Unit tangent of a boundary edge in the deformed surface, τ_0 = N × ν_0 mapped by ∇_s x
+    (the boundary counterpart of `edge_tangent`)."""
+    t, stretch = _boundary_edge_frame(geom, reference_normal)
+    return t / stretch
+
+
 def boundary_edge_rotation(geom: SurfaceGeometry, reference_normal):
     """ψ of the cell of a boundary edge (`edge_rotation_jump`), c the outward conormal."""
-    nu0 = ufl.FacetNormal(geom.mesh)
+    t, stretch = _boundary_edge_frame(geom, reference_normal)
     F = ufl.grad(geom.x)
-    t = ufl.dot(F, ufl.cross(reference_normal, nu0))
-    stretch = ufl.sqrt(ufl.dot(t, t))
-    return _rotation_in_edge_frame(F, nu0, t / stretch, stretch, geom.n)
+    return _rotation_in_edge_frame(F, ufl.FacetNormal(geom.mesh), t / stretch, stretch, geom.n)
 
 
 def edge_rotation_jump(geom: SurfaceGeometry, reference_normal):

@@ -27,7 +27,13 @@ on the reference surface (dS, ds its area and length), with
   normal to the prescribed one (`boundary`), minus its value on the reference surface;
 - 𝒞 κ = F1 κ + F2 tr(κ) P, P = I − N ⊗ N the reference projector: the bending law of
   `laws.HookeanShell` (label ``ElasticConstitutiveEquationmij``; Koiter's F1 = D(1 − ν),
-  F2 = D ν), so that σ = 𝒞 κ in the smooth limit, the bending moment;
+  F2 = D ν), so that σ = 𝒞 κ in the smooth limit, the bending moment; with other laws of
+  moments (the active torque ζ_c Δμ of `laws.ActiveSurface`, label
+  ``ConstitutiveEquationmij``) the σ rows get + ∫ ŝ : 𝒞⁻¹σ_a, so that σ = 𝒞 κ + σ_a, with
+  σ_a = J e_i m^{ij} e_j their moment m̄^i_j raised by the current metric (m^{ij} =
+  m̄^i_k g^{kj}) on the reference tangents e_i, per reference area (J = dS/dS_0). σ_a is not
+  varied in the u rows: active moments have no potential, the residual is not a
+  derivative there, and the Jacobian is the residual's;
 - W_m the Hookean membrane energy of the Green–Lagrange strain, E1/2 |ε|² + E2/2 (tr ε)² (the
   same law's E1, E2; `laws.HookeanShell.koiter`: E1 = E t/(1 + ν), E2 = E t ν/(1 − ν²)), by
   default with ε
@@ -46,12 +52,18 @@ term the angle from the reference normal: its work is then M times the edge's ro
 `loads.LineMoment`. On every other boundary edge σ_μμ = 0 and the term drops out.
 
 Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
-shell (E1, E2, F1, F2) only, and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
-Neunteufel & Schöberl 2019), not the mixed C_i^j − C⁰_i^j that the paper's virtual work pairs
-with m̄^i_j. The two agree to first order in the strain and differ by O(t²/L²) at large
-rotation: rolled up by an end moment, a strip shortens with this measure and lengthens with
-the mixed one, and either way its end turns by slightly more than 2π at m = 1: the tip stops
-4.572e-4 L short of the clamp (docs/derivations/rollup_covariant.py; mixed: 4.567e-4 L,
+shell (E1, E2, F1, F2) with moments of other laws that add no bending stiffness (ζ_c
+validated, case active-hinge; ζ_PC's P(C) would be taken from the cells' curvature, as
+`forms` takes every moment, and is not validated here; ζ'_c and ζ̃_c, whose stiffness would
+see the cells' curvature and not the edge kinks, are refused, as are tensions and normal
+torques of other laws), and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
+Neunteufel & Schöberl 2019), pairing σ^{ij} with δC_ij, not the mixed C_i^j − C⁰_i^j that
+the paper's virtual work pairs with m̄^i_j (the difference, m̄^i_j C_ik δg^{kj}, is a
+membrane term of order strain × moment). The two agree to first order in the strain and
+differ by O(t²/L²) at large rotation: rolled up by an end moment, a strip shortens with this
+measure and lengthens with the mixed one, and either way its end turns by slightly more than
+2π at m = 1: the tip stops 4.572e-4 L short of the clamp
+(docs/derivations/rollup_covariant.py; mixed: 4.567e-4 L,
 docs/derivations/rollup_extensible.py), against E1's inextensible reference. The measure
 b_ij/J − B_ij of the anchor's repository (J the area ratio) was tried: on a strip with free
 long edges it widens the strip instead (ε_yy = D k²/A, measured 2.24e-4) and misses E1 by as
@@ -70,10 +82,11 @@ import ufl
 from petsc4py import PETSc
 
 from fenics_active import fields, meshes, solvers
-from fenics_active.geometry import angle_between, edge_angle
+from fenics_active.geometry import angle_between, boundary_edge_tangent, edge_angle
 from fenics_active.hhj import measures
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
+from fenics_active.laws.base import CurvatureStiffening, combine
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
 from fenics_active.problem import defaults
 from fenics_active.regge import ReggeMembrane
@@ -84,8 +97,9 @@ _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
 class HHJShell:
     """The nonlinear HHJ Koiter shell on ``surface`` (a `meshes.Surface` of triangles).
 
-    ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers and no
-    other (e.g. ``HookeanShell.koiter(E, nu, t)``); ``boundary``: Clamped, SimplySupported,
+    ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers (e.g.
+    ``HookeanShell.koiter(E, nu, t)``) and laws that supply moments only, not depending on
+    the curvature (e.g. ``ActiveSurface(dmu, zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
     Symmetry, Pinned; ``loads``: SurfaceForce, LineForce, PointForce (dead) and LineMoment,
     all scaled by the load factor; ``membrane``: "regge" (default) or "plain". The interface
     of `problem.ShellProblem` that continuation and the validation cases use: ``solver`` (a
@@ -99,7 +113,8 @@ class HHJShell:
     ):  # fmt: skip
         degree = 2 if degree is None else degree
         membrane = membrane or defaults()["membrane"]  # `problem.method_defaults`
-        self.moduli = self._moduli(laws)
+        hookean, self.active = self._split(laws)
+        self.moduli = self._moduli(hookean)
         self._check(surface, degree, membrane, loads)
         self.mesh, self.surface, self.degree = surface.mesh, surface, degree
         self.boundary, self.loads = list(boundary), list(loads)
@@ -128,6 +143,9 @@ class HHJShell:
                 )
             )  # fmt: skip
         self.residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
+        active = self._active_moment_residual()
+        if active is not None:
+            self.residual += active
         self._points = self._point_dofs()
         nodal = self._nodal_vector if self._points else None
         self.solver = solvers.NewtonSolver(
@@ -135,13 +153,21 @@ class HHJShell:
         )
 
     @staticmethod
-    def _moduli(laws):
-        """E1, E2, F1, F2 of the one isotropic Hookean law, refused otherwise."""
+    def _split(laws):
+        """(the one HookeanShell, the other laws), refused unless there is exactly one."""
         laws = list(laws)
-        if len(laws) != 1 or not isinstance(laws[0], HookeanShell):
+        hookean = [law for law in laws if isinstance(law, HookeanShell)]
+        if len(hookean) != 1:
             names = [type(law).__name__ for law in laws]
-            raise ValueError(f"bending='hhj' takes one HookeanShell law, got {names}")
-        moduli = dict(laws[0].moduli)
+            raise ValueError(
+                f"bending='hhj' takes one HookeanShell law (and laws of moments), got {names}"
+            )
+        return hookean[0], [law for law in laws if law is not hookean[0]]
+
+    @staticmethod
+    def _moduli(law):
+        """E1, E2, F1, F2 of the isotropic Hookean law, refused otherwise."""
+        moduli = dict(law.moduli)
         others = sorted(set(moduli) - {"E1", "E2", "F1", "F2"})
         if others:
             raise ValueError(f"bending='hhj' has the moduli E1, E2, F1, F2 only; got also {others}")
@@ -181,11 +207,8 @@ class HHJShell:
     def _lagrangian(self, plain_membrane):
         m = self._measures()
         sigma = self.D * ufl.split(self.w)[1]
-        P = ufl.Identity(3) - ufl.outer(self.N, self.N)
-        F1, F2, E1, E2 = (self.moduli[k] for k in ("F1", "F2", "E1", "E2"))
-        # 𝒞⁻¹ of 𝒞κ = F1 κ + F2 tr(κ) P
-        compliance = (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
-        Pi = self._coupling(sigma, m) - ufl.inner(compliance, sigma) / 2 * m.dx
+        E1, E2 = self.moduli["E1"], self.moduli["E2"]
+        Pi = self._coupling(sigma, m) - ufl.inner(self._compliance(sigma), sigma) / 2 * m.dx
         if plain_membrane:
             eps, G_inv = self.state.strain, self.state.rest.g_inv
             energy = (
@@ -205,15 +228,19 @@ class HHJShell:
         cells = ufl.inner(sigma, rest.ambient(cur.C - rest.C)) * m.dx
         kink = edge_angle(cur, N) - edge_angle(rest, N)
         b = cells + (nn("+") + nn("-")) / 2 * kink * m.dS
-        tau = ufl.cross(N, mu)
+        # angles about the edge's deformed tangent t (as in `forms` and `loads.LineMoment`),
+        # to which the current normal is orthogonal; about the reference tangent τ a symmetry
+        # edge's angle shrank by the cosine of the edge's own rotation, and a band folded in
+        # plane strain (active-hinge) bent 9-34 % too far
+        tau, t = ufl.cross(N, mu), boundary_edge_tangent(cur, N)
         for c in self.boundary:
             if c.prescribes_rotation:
-                angle = angle_between(cur.n, c.target_normal(self.state, cur), tau)
+                angle = angle_between(cur.n, c.target_normal(self.state, cur), t)
                 angle -= angle_between(rest.n, c.target_normal(self.state, rest), tau)
                 b += ufl.dot(mu, sigma * mu) * angle * m.ds(c.tag)
         for load in self.loads:
             if isinstance(load, LineMoment):
-                b += ufl.dot(mu, sigma * mu) * angle_between(cur.n, rest.n, tau) * m.ds(load.tag)
+                b += ufl.dot(mu, sigma * mu) * angle_between(cur.n, rest.n, t) * m.ds(load.tag)
         return b
 
     def _external(self, m):
@@ -226,6 +253,50 @@ class HHJShell:
                 f = dolfinx.fem.Constant(self.mesh, np.asarray(load.force, dtype=float))
                 work += ufl.dot(f, u) * (m.dx if isinstance(load, SurfaceForce) else m.ds(load.tag))
         return work
+
+    def _active_moment(self):
+        """σ_a = J e_i m^{ij} e_j, the other laws' moment m̄^i_j as a tensor of the
+        reference surface per reference area (e_i its tangents, m^{ij} = m̄^i_k g^{kj} with
+        the current metric, J the area ratio), or None without other laws. Refused: laws
+        with a tension or a normal torque (the membrane here is Hookean only) and moments
+        that depend on the curvature (`laws.base.CurvatureStiffening`: they would see the
+        cells' curvature and not the edge kinks)."""
+        if not self.active:
+            return None
+        for law in self.active:
+            name = type(law).__name__
+            if isinstance(law, CurvatureStiffening) and law.curvature_stiffness(self.state):
+                raise ValueError(
+                    f"bending='hhj': {name} has moments that depend on the curvature "
+                    "(zeta_c_prime, zeta_c_tilde); use bending='c0ip'"
+                )
+            stresses = law.stresses(self.state)
+            if stresses.tension is not None or stresses.normal_torque is not None:
+                raise ValueError(
+                    f"bending='hhj' takes laws of moments only besides the HookeanShell; "
+                    f"{name} has a tension or a normal torque (use bending='c0ip')"
+                )
+        moment = combine(self.active, self.state).moment
+        if moment is None:
+            return None
+        cur, rest = self.state.cur, self.state.rest
+        return self.state.area_ratio * rest.e * (moment * cur.g_inv) * rest.e.T
+
+    def _active_moment_residual(self):
+        """+∫ D ŝ : 𝒞⁻¹ σ_a dS: the σ rows of the complementary energy
+        −½ (σ − σ_a) : 𝒞⁻¹ (σ − σ_a), so that σ = 𝒞 κ + σ_a. σ_a is not varied in u:
+        active moments do virtual work on δC and have no potential (`forms`)."""
+        sigma_a = self._active_moment()
+        if sigma_a is None:
+            return None
+        s_hat = ufl.split(ufl.TestFunction(self.W))[1]
+        return self.D * ufl.inner(self._compliance(sigma_a), s_hat) * self._measures().dx
+
+    def _compliance(self, sigma):
+        """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""
+        F1, F2 = self.moduli["F1"], self.moduli["F2"]
+        P = ufl.Identity(3) - ufl.outer(self.N, self.N)
+        return (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
 
     # edge conditions ----------------------------------------------------------------------
     def _displacement_bcs(self):

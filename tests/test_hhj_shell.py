@@ -2,19 +2,22 @@
 
 from types import SimpleNamespace
 
+import dolfinx
 import numpy as np
 import pytest
+import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 from test_variations import _jacobian_check
 
-from fenics_active.boundary import Clamped
+from fenics_active.boundary import Clamped, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
-from fenics_active.laws import HookeanShell
+from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.loads import FollowerPressure, SurfaceForce
 from fenics_active.problem import shell
 from fenics_active.validation import elastic
+from geometries import flat
 from geometries.curved import cylinder_sector
 
 E, NU, T = 1.0e3, 0.3, 0.05
@@ -109,6 +112,47 @@ def test_newton_skips_the_lifting_only_where_x_holds_the_conditions():
     assert solver._misses_dirichlet_values(x)  # on every rank: the test is collective
 
 
+def test_jacobian_matches_finite_differences_with_an_active_moment():
+    """An active moment ζ_c Δμ (`laws.ActiveSurface`) enters the σ rows as 𝒞⁻¹σ_a with σ_a
+    taken in the current metric and area (so it depends on u): the Jacobian still is the
+    residual's derivative, deformed, on any number of ranks."""
+    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(0.5, zeta_c=1.0)]
+    shell = HHJShell(sector(), laws, [Clamped(1)])
+    shell.w.sub(0).interpolate(
+        lambda x: np.stack([0.3 * x[2] ** 2, 0.2 * x[0] * x[1], -0.4 * x[0] ** 2])
+    )
+    shell.w.sub(1).interpolate(lambda x: np.stack([np.ones_like(x[0])] * 9) * 0.1)
+    for bc in shell.bcs:
+        bc.set(shell.w.x.array, alpha=0.0)
+    shell.w.x.scatter_forward()
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
+def test_active_band_folds_a_plate_by_the_exact_angle():
+    """E2 in plane strain (symmetry edges along the strip): a band of active torque folds the
+    plate by θ = w ζ_c Δμ/(F1 + F2) and the rest stays flat. Measured on 20 × 1 P2 cells:
+    θ 2.2e-5 off, the part next to the clamp flat to 1e-7. With the symmetry edges' angle
+    taken about the reference tangent (before stop 26) θ was 9.4 % too large (ν = 0.3) and
+    the part next to the clamp bent (u_z = 0.09 at x = 3): the angle shrank by the cosine of
+    the edge's own rotation."""
+    L, t, nu = 10.0, 0.1, 0.3
+    F = 1.0e4 * t**3 / (12 * (1 - nu**2))
+    surface = flat.rectangle(L, 1.0, 20, 1, order=1)
+    x = ufl.SpatialCoordinate(surface.mesh)
+    band = ufl.conditional(ufl.And(ufl.ge(x[0], 4.0 - 1e-9), ufl.le(x[0], 6.0 + 1e-9)), 1, 0)
+    torque = dolfinx.fem.Constant(surface.mesh, 0.0)
+    laws = [HookeanShell.koiter(1.0e4, nu, t), ActiveSurface(torque * band, zeta_c=1.0)]
+    boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
+    shell = HHJShell(surface, laws, boundary)
+    for lam in (0.25, 0.5, 0.75, 1.0):
+        torque.value = lam * 0.5 * F
+        assert shell.solve().converged
+    p0, p1 = np.array([9.0, 0.5, 0.0]), np.array([10.0, 0.5, 0.0])
+    x0, x1 = p0 + shell.evaluate(p0), p1 + shell.evaluate(p1)
+    assert abs(np.arctan2(x1[2] - x0[2], x1[0] - x0[0]) - 1.0) < 1e-3
+    assert np.abs(shell.evaluate((3.0, 0.5, 0.0))).max() < 1e-5
+
+
 @pytest.mark.parametrize(
     "laws, keywords, message",
     [
@@ -118,6 +162,12 @@ def test_newton_skips_the_lifting_only_where_x_holds_the_conditions():
         ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
         ([HookeanShell.koiter(E, NU, T)], {"constraints": ()}, "does not take"),
         ([HookeanShell.koiter(E, NU, T)], {"loads": [FollowerPressure(1.0)]}, "FollowerPressure"),
+        ([HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta=1.0)], {}, "moments only"),
+        (
+            [HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta_c_prime=1.0)],
+            {},
+            "depend on the curvature",
+        ),
     ],
 )
 def test_hhj_refuses_what_it_cannot_do(laws, keywords, message):

@@ -12,7 +12,7 @@ from fenics_active import solvers
 from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce
-from fenics_active.problem import ShellProblem, shell
+from fenics_active.problem import shell
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
 from geometries.curved import cylinder_sector, slit_annulus, sphere_zone
@@ -169,7 +169,7 @@ def active_hinge(level: str):
             ActiveSurface(amplitude * _band(surface.mesh, a, w), zeta_c=1.0),
         ]
         plane_strain = [Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
-        problem = ShellProblem(
+        problem = shell(
             surface,
             laws,
             boundary=[Clamped(flat.LEFT), *plane_strain],
