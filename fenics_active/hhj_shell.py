@@ -134,9 +134,9 @@ class HHJShell:
         self.N = meshes.reference_normal(self.mesh)
         self.bcs = self._displacement_bcs() + self._moment_bcs()
         E1, E2 = self.moduli["E1"], self.moduli["E2"]
-        operators = []
+        self.operators = []
         if membrane == "regge":
-            operators.append(
+            self.operators.append(
                 ReggeMembrane(
                     self.state, self.W, E1, E2, self.quadrature_degree, self.bcs,
                     unknown=self.w, degree=degree, mixed=mixed_newton,
@@ -147,9 +147,9 @@ class HHJShell:
         if active is not None:
             self.residual += active
         self._points = self._point_dofs()
-        nodal = self._nodal_vector if self._points else None
+        self._options = dict(options or {})
         self.solver = solvers.NewtonSolver(
-            self.residual, self.w, self.bcs, prefix, options, nodal, operators
+            self.residual, self.w, self.bcs, prefix, options, self._nodal, self.operators
         )
 
     @staticmethod
@@ -250,8 +250,7 @@ class HHJShell:
         work = ufl.dot(dolfinx.fem.Constant(self.mesh, np.zeros(3)), u) * m.dx
         for load in self.loads:
             if isinstance(load, (SurfaceForce, LineForce)):
-                f = dolfinx.fem.Constant(self.mesh, np.asarray(load.force, dtype=float))
-                work += ufl.dot(f, u) * (m.dx if isinstance(load, SurfaceForce) else m.ds(load.tag))
+                work += load.work(self.state, u, m)  # f·u: the force is dead
         return work
 
     def _active_moment(self):
@@ -375,8 +374,32 @@ class HHJShell:
             bc.set(self.w.x.array)
         self.w.x.scatter_forward()
 
+    @property
+    def _nodal(self):
+        return self._nodal_vector if self._points else None
+
     def solve(self) -> solvers.SolveReport:
         return self.solver.solve()
+
+    def arclength(self, control=None, log=None, prefix=None, options=None) -> solvers.ArcLength:
+        """A `solvers.ArcLength` on the load factor from the present state (`problem.
+        ShellProblem.arclength`): the path through limit points, u and σ together. Refused
+        with a `loads.LineMoment`, whose σ_μμ = λ M are Dirichlet values that move with λ,
+        which the bordered system does not see."""
+        if self._moment_values:
+            raise ValueError("bending='hhj': arc-length continuation with a LineMoment")
+        solver = solvers.ArcLengthSolver(
+            self.residual,
+            self.w,
+            self.set_load_factor,
+            float(self.load_factor.value),
+            self.bcs,
+            prefix or self.solver.prefix + "arc_",
+            {**self._options, **(options or {})},
+            self._nodal,
+            self.operators,
+        )
+        return solvers.ArcLength(solver, control or solvers.ArcLengthControl(), log=log)
 
     def continuation(self, set_parameter=None, control=None, log=None) -> solvers.Continuation:
         """The load factor (or ``set_parameter``) walked with `solvers.Continuation`."""

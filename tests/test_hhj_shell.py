@@ -14,7 +14,7 @@ from fenics_active.boundary import Clamped, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
 from fenics_active.laws import ActiveSurface, HookeanShell
-from fenics_active.loads import FollowerPressure, SurfaceForce
+from fenics_active.loads import FollowerPressure, LineMoment, SurfaceForce
 from fenics_active.problem import shell
 from fenics_active.validation import elastic
 from geometries import flat
@@ -151,6 +151,15 @@ def test_active_band_folds_a_plate_by_the_exact_angle():
     x0, x1 = p0 + shell.evaluate(p0), p1 + shell.evaluate(p1)
     assert abs(np.arctan2(x1[2] - x0[2], x1[0] - x0[0]) - 1.0) < 1e-3
     assert np.abs(shell.evaluate((3.0, 0.5, 0.0))).max() < 1e-5
+
+
+def test_arclength_refuses_line_moments():
+    """σ_μμ = λ M on a moment edge is a Dirichlet value that moves with λ, which the bordered
+    system of the arc-length solver does not see (snap-arch, without moments, runs by HHJ)."""
+    load = LineMoment(flat.RIGHT, -1.0)
+    problem = elastic._cantilever(12.0, 1.0, 0.1, 1.2e6, 12, load, 2, bending="hhj")
+    with pytest.raises(ValueError, match="LineMoment"):
+        problem.arclength()
 
 
 @pytest.mark.parametrize(

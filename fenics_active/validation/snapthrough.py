@@ -25,7 +25,7 @@ from fenics_active import solvers
 from fenics_active.boundary import SimplySupported, Symmetry
 from fenics_active.laws import HookeanShell
 from fenics_active.loads import SurfaceForce
-from fenics_active.problem import ShellProblem
+from fenics_active.problem import shell
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
 from geometries.curved import sine_arch
@@ -53,7 +53,7 @@ def arch_problem(n: int, degree: int = 2):
     x = ufl.SpatialCoordinate(surface.mesh)
     unit = dolfinx.fem.Constant(surface.mesh, E * t**3 / 12 * (np.pi / L) ** 4 * r)
     weight = ufl.as_vector((0.0, 0.0, -unit * ufl.sin(ufl.pi * x[0] / L)))
-    problem = ShellProblem(
+    problem = shell(
         surface,
         [HookeanShell.koiter(E, 0.0, t)],
         boundary=[
