@@ -98,8 +98,8 @@ add_test(NAME validate-plain
                  --json ${CMAKE_BINARY_DIR}/validation-plain.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
-# the Hookean cases (with the active torque of active-hinge and the arc-length path of
-# snap-arch) again with the HHJ bending method (hhj_shell). Left out, because HHJ
+# the Hookean cases (with the active torque of active-hinge, the arc-length path of
+# snap-arch and the buckling spectrum of stability-buckling) again with the HHJ bending method (hhj_shell). Left out, because HHJ
 # fails them (README): pinched-cylinder (1.37 % at 16 x 16 P3 against its 1 %: HHJ converges
 # from above under point loads) and thin-ring (at R/t = 10 the covariant bending measure is
 # 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on). slit-annular at
@@ -109,7 +109,7 @@ add_test(NAME validate-hhj
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  --bending hhj
                  rollup-moment active-hinge end-shear slit-annular scordelis-lo pinched-hemisphere
-                 snap-arch
+                 snap-arch stability-buckling
                  --json ${CMAKE_BINARY_DIR}/validation-hhj.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

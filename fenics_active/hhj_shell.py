@@ -416,6 +416,20 @@ class HHJShell:
         u.interpolate(self.w.sub(0))
         return u
 
+    def set_displacement(self, f) -> None:
+        """Interpolate ``f`` into the displacement part of the unknowns (σ untouched)."""
+        self.w.sub(0).interpolate(f)
+        self.w.x.scatter_forward()
+
+    def displacement_of(self, w):
+        """The displacement part of ``w``, a function or argument of the mixed space."""
+        return ufl.split(w)[0]
+
+    @property
+    def measures(self):
+        """The measures of the forms (`hhj.measures`: dx, ds, dS, reference_normal)."""
+        return self._measures()
+
     def evaluate(self, point) -> np.ndarray:
         """u at the point of the surface nearest to ``point`` (every rank gets it)."""
         return fields.evaluate(self.u, point)

@@ -415,6 +415,16 @@ class ShellProblem:
         x.x.array[:] += self.u.x.array
         return x
 
+    def set_displacement(self, f) -> None:
+        """Interpolate ``f`` (a callable of the points, as `dolfinx.fem.Function.interpolate`
+        takes) into the displacement unknown: a start or a prestressed state."""
+        self.u.interpolate(f)
+
+    def displacement_of(self, w):
+        """The displacement part of ``w``, a function or argument of the unknowns' space
+        (here the displacement itself; `hhj_shell.HHJShell`: the first of (u, σ))."""
+        return w
+
     def evaluate(self, point) -> np.ndarray:
         """u at ``point`` (a 3-vector on the surface), the same on every rank."""
         return fields.evaluate(self.u, point)

@@ -168,8 +168,9 @@ def geometric_stiffness(problem, laws=None) -> PETSc.Mat:
     membrane moduli to `regge.ReggeMembrane`: pass the laws as given to the problem."""
     import ufl
 
-    V, state = problem.V, problem.state
-    w, v = ufl.TrialFunction(V), ufl.TestFunction(V)
+    W, state = problem.solver.u.function_space, problem.state  # u, or (u, σ) of HHJ
+    w = problem.displacement_of(ufl.TrialFunction(W))
+    v = problem.displacement_of(ufl.TestFunction(W))
     E = ufl.Jacobian(problem.mesh)  # ∂_a = grad(·) E_a
     stresses = problem.stresses if laws is None else combine(list(laws), state)
     if stresses.tension is None:

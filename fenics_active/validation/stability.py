@@ -385,7 +385,7 @@ def cylinder_buckling(n_angle, n_length, degree=3, modes=4, with_stiffness=False
     of aspect 2.7 the unloaded P3 stiffness had a negative-energy mode and the spectrum
     spurious factors ~1e-5)."""
     from fenics_active.boundary import SimplySupported
-    from fenics_active.problem import ShellProblem
+    from fenics_active.problem import shell
     from geometries.curved import cylinder_sector
 
     c = BUCKLING
@@ -401,13 +401,14 @@ def cylinder_buckling(n_angle, n_length, degree=3, modes=4, with_stiffness=False
         SimplySupported(flat.TOP),
     ]
     law = HookeanShell.koiter(1.0, 0.0, t)
-    problem = ShellProblem(
-        surface, [law], boundary, degree=degree, quadrature_degree=2 * degree, prefix="buckling_"
-    )
+    problem = shell(
+        surface, [law], boundary=boundary, degree=degree, quadrature_degree=2 * degree,
+        prefix="buckling_",
+    )  # fmt: skip
     stats.dofs = problem.solver.dofs
 
     def compressed(eps):
-        problem.u.interpolate(lambda x: np.stack([0 * x[0], -eps * x[1], 0 * x[0]]))
+        problem.set_displacement(lambda x: np.stack([0 * x[0], -eps * x[1], 0 * x[0]]))
 
     K0 = stability.tangent(problem.solver)
     eps = 1e-6
@@ -419,7 +420,7 @@ def cylinder_buckling(n_angle, n_length, degree=3, modes=4, with_stiffness=False
     compressed(-2 * eps)
     Kt.axpy(-1.0, stability.tangent(problem.solver))
     Kt.scale(1 / (4 * eps))
-    problem.u.x.array[:] = 0.0
+    compressed(0.0)
     classical = stability.critical_factors(K0, Ks, n=modes, target=0.0)
     tangent = stability.critical_factors(K0, Kt, n=modes, target=0.0)
     stats.stop()
