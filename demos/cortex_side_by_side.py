@@ -65,6 +65,9 @@ parser.add_argument(
     help="the 1D axisymmetric solution's CSV ({dt}: the time step; {scheme}: '' for backward "
     "Euler, '_explicit' for the anchor's forward Euler in the geometry)",
 )
+parser.add_argument(
+    "--h-scale", type=float, default=1.0, help="multiply their mesh sizes (a convergence study)"
+)
 parser.add_argument("--restart", action="store_true", help="continue from the last checkpoint")
 parser.add_argument("--out", default="output/cortex_side_by_side")
 args, _ = parser.parse_known_args()
@@ -72,7 +75,7 @@ comm = MPI.COMM_WORLD
 say = solvers.root_print(comm)
 out = pathlib.Path(args.out)
 t_start = time.perf_counter()
-h_scale, t_end = (2.0, 0.1) if args.quick else (1.0, args.t_end)
+h_scale, t_end = (2.0, 0.1) if args.quick else (args.h_scale, args.t_end)
 
 # %% [markdown]
 # ## The scene
