@@ -24,7 +24,9 @@ by t = 1.59 the middle nodes had drifted by up to 0.15 edge lengths and the P2 m
 element fell to 0.24 of its cell mean inside a few cells (a drift of 1/4 folds it at a corner),
 where the corner-based quality still read 0.51; Newton then stopped converging there at
 every Δt, its iterates differing in seven nodes. Centred, the same run steps on in 2
-iterations.
+iterations. Only middle nodes that drifted by more than `CENTRE_ABOVE` (0.05 edge lengths)
+are moved: centring changes the surface, and done everywhere after every slide it moved the
+cortex side by side off its axisymmetric solution (`centre_edges`).
 
 Nodes of the surface's boundary and of edge conditions stay in place, except those on a
 symmetry plane (`boundary.Symmetry`), which slide along their edge within the plane: the
@@ -47,6 +49,10 @@ from petsc4py import PETSc
 from fenics_active import compat
 from fenics_active.fields import Projector
 
+# the drift of a middle node along its edge (in edge lengths) above which `centre_edges`
+# puts it back (see there)
+CENTRE_ABOVE = 0.05
+
 
 class TangentialSmoothing:
     """x ← x + T a for the Function ``x`` (vector Lagrange), as in the module docstring.
@@ -62,9 +68,10 @@ class TangentialSmoothing:
     surfaces whose enclosed volume is held."""
 
     def __init__(
-        self, x: dolfinx.fem.Function, options=None, fixed=(), sliding=None, keep_volume=False
-    ):
-        self.x = x
+        self, x: dolfinx.fem.Function, options=None, fixed=(), sliding=None, keep_volume=False,
+        centre_above=CENTRE_ABOVE,
+    ):  # fmt: skip
+        self.x, self.centre_above = x, float(centre_above)
         V = x.function_space
         self.V = V
         u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
@@ -187,14 +194,23 @@ class TangentialSmoothing:
             self._T_space = dolfinx.fem.functionspace(self.V.mesh, ("Lagrange", degree, (3, 3)))
         return self._T_space
 
-    def centre_edges(self) -> float:
-        """On a P2 triangle surface, move each edge's middle node m along its edge's curve
+    def centre_edges(self, above: float | None = None) -> float:
+        """On a P2 triangle surface, move the middle node m of each edge whose drift |δ|
+        exceeds ``above`` (default ``centre_above``) along its edge's curve
         x(s) = a + s (b − a) + 4 s (1 − s) w, w = m − (a + b)/2, to the point whose chord
         coordinate is ½: s + 4δ s(1 − s) = ½ with δ = w·(b − a)/|b − a|², the root
         s = 1/(1 + 4δ + √(1 + 16δ²)) (the same for either orientation of the edge). Held
         nodes stay; middle nodes of symmetry-plane edges stay in the plane (a, b and m are in
         it; their plane coordinate is kept exactly, as in `apply`). Other degrees: nothing.
-        Returns the largest |δ| found (all ranks)."""
+        Returns the largest |δ| found before (all ranks).
+
+        Why a threshold: the new quadratic through a, m, b is not the old curve (they differ
+        by an odd mode of size 16 δ × the edge's bulge), so centring changes the surface. Done
+        after every slide (stop 25), these changes moved the cortex side by side's furrow
+        radius off its axisymmetric solution twice as fast (1.0e-2 against 4.9e-3 at
+        t = 11.3), where its drift never exceeds 0.018 in 12 time units; a drift of 0.05
+        costs a P2 cell 4 % of its corner quality, ¼ folds it."""
+        above = self.centre_above if above is None else float(above)
         if self.V.element.basix_element.degree != 2 or self.V.mesh.topology.cell_name() != (
             "triangle"
         ):
@@ -208,7 +224,9 @@ class TangentialSmoothing:
             chord, w = b - a, m - (a + b) / 2
             delta = np.einsum("ij,ij->i", w, chord) / np.einsum("ij,ij->i", chord, chord)
             s = 1.0 / (1 + 4 * delta + np.sqrt(1 + 16 * delta**2))
-            new[dm[:, mid]] = a + s[:, None] * chord + (4 * s * (1 - s))[:, None] * w
+            moved = np.abs(delta) > above
+            centred = a + s[:, None] * chord + (4 * s * (1 - s))[:, None] * w
+            new[dm[moved, mid]] = centred[moved]
             drift = max(drift, float(np.abs(delta).max(initial=0.0)))
         new[self.fixed] = X[self.fixed]
         new[self.sliding, self.sliding_axis] = X[self.sliding, self.sliding_axis]

@@ -37,9 +37,8 @@ from dataclasses import dataclass
 
 import dolfinx
 import numpy as np
-from mpi4py import MPI
 
-from fenics_active import checkpoint, compat, meshes
+from fenics_active import checkpoint, fields, meshes
 from fenics_active.geometry import quality
 from fenics_active.problem import ShellProblem
 
@@ -135,8 +134,7 @@ class Flow:
         self.time, self.steps = 0.0, 0
         self._calm = 3  # steps since the last halving of dt
         self._force = 0.0  # the largest `force_imbalance` so far (`step`)
-        self._quality = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
-        self._quality_expr = compat.expression(quality(self.problem.state.ref), self._quality)
+        self._quality = fields.CellMinimum(quality(self.problem.state.ref), mesh)
         self.history: list[StepRecord] = []
         self.smoothing = self._mesh_motion(mesh_motion)
         self._altitude0 = self._diameter0 = None  # `_update_cell_sizes`
@@ -287,9 +285,10 @@ class Flow:
         return self.problem.u
 
     def min_cell_quality(self) -> float:
-        self._quality.interpolate(self._quality_expr)
-        local = self._quality.x.array.min() if self._quality.x.array.size else 1.0
-        return self.x.function_space.mesh.comm.allreduce(float(local), op=MPI.MIN)
+        """The smallest shape quality (`geometry.quality`) at the cells' barycentres and
+        corners (`fields.CellMinimum`; the barycentre alone, before stop 26, did not see a
+        P2 cell folding at a corner)."""
+        return self._quality()
 
     def force_imbalance(self) -> float:
         """|R| of the present state with no motion (Δx = 0): the forces that drive the step,

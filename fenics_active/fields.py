@@ -5,6 +5,7 @@ from __future__ import annotations
 import dolfinx
 import numpy as np
 import ufl
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import compat
@@ -15,6 +16,29 @@ def interpolate(expr, space, name: str) -> dolfinx.fem.Function:
     f = dolfinx.fem.Function(space, name=name)
     f.interpolate(compat.expression(expr, f))
     return f
+
+
+class CellMinimum:
+    """The smallest value of a scalar UFL expression over every cell's barycentre and corners
+    (its points in DG0 and DG1), on all ranks; compiled once, evaluated by calling. For the
+    shape quality of curved (P2) cells the corners matter: a cell whose middle node has slid
+    a quarter of the way along its edge folds at a corner (quality 0 there) while its
+    barycentre still reads 0.93 (tests/test_dynamics_quality.py)."""
+
+    def __init__(self, expr, mesh):
+        self._comm = mesh.comm
+        self._targets = [
+            dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", k))) for k in (0, 1)
+        ]
+        self._exprs = [compat.expression(expr, f) for f in self._targets]
+
+    def __call__(self) -> float:
+        local = np.inf
+        for f, expr in zip(self._targets, self._exprs, strict=True):
+            f.interpolate(expr)
+            if f.x.array.size:
+                local = min(local, float(f.x.array.min()))
+        return self._comm.allreduce(local, op=MPI.MIN)
 
 
 def output_space(mesh, shape=()):
@@ -82,8 +106,6 @@ def project(expr, space, name: str, measure=None) -> dolfinx.fem.Function:
 
 def norm(expr, mesh, measure=None) -> float:
     """√∫ expr:expr over the mesh (all ranks)."""
-    from mpi4py import MPI
-
     dx = measure or ufl.dx(domain=mesh)
     local = dolfinx.fem.assemble_scalar(compat.form(ufl.inner(expr, expr) * dx))
     return mesh.comm.allreduce(local, op=MPI.SUM) ** 0.5
@@ -91,8 +113,6 @@ def norm(expr, mesh, measure=None) -> float:
 
 def integral(expr, mesh, measure=None) -> float:
     """∫ expr over the mesh (all ranks)."""
-    from mpi4py import MPI
-
     dx = measure or ufl.dx(domain=mesh)
     local = dolfinx.fem.assemble_scalar(compat.form(expr * dx))
     return mesh.comm.allreduce(local, op=MPI.SUM)
@@ -104,8 +124,6 @@ def evaluate(f, point) -> np.ndarray:
     The nearest cell is searched on every rank (a point given on the exact surface may lie
     slightly off a curved discrete one); the rank with the nearest cell evaluates and shares.
     """
-    from mpi4py import MPI
-
     mesh = f.function_space.mesh
     p = np.asarray(point, dtype=float).reshape(1, 3)
     tdim = mesh.topology.dim
@@ -132,8 +150,6 @@ def curvature_energy(geom) -> float:
     alone miss the kinks: on a second-order gmsh sphere their ∫(C_k^k)² dS is 7.3e-2, 1.7e-2,
     9.8e-3 low at h = 0.4, 0.2, 0.15, this estimate 1.6e-4, 6.0e-7, 1.2e-7 off (measured)."""
     import dolfinx.fem.petsc
-    from mpi4py import MPI
-    from petsc4py import PETSc
 
     from fenics_active.geometry import edge_angle
     from fenics_active.meshes import reference_normal

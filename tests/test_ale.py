@@ -276,3 +276,24 @@ def test_middle_nodes_go_back_to_the_middle_of_their_curved_edges(comm):
     after = _off_unit_sphere(x)
     print("drift", drift, "off the sphere: interpolant", centred, "slid", slid, "after", after)
     assert after < 0.6 * slid  # measured 0.49
+
+
+def test_middle_nodes_that_drifted_little_stay(comm):
+    """Below `ale.CENTRE_ABOVE` (0.05 of the edge) a middle node is left where it is:
+    centring changes the surface (an odd mode of 16 δ × the edge's bulge), and done after
+    every slide it moved the cortex side by side's furrow off its axisymmetric solution."""
+    mesh = sphere(radius=1.0, h=0.3, order=2, comm=comm).mesh
+    x = dolfinx.fem.Function(meshes.vector_space(mesh, 2))
+    x.interpolate(lambda p: p / np.linalg.norm(p, axis=0))
+    smoothing = TangentialSmoothing(x)
+    dm, X = x.function_space.dofmap.list, x.x.array.reshape(-1, 3)
+    a, b = X[dm[:, 1]], X[dm[:, 2]]
+    arc = a + 0.53 * (b - a)
+    X[dm[:, 3]] = arc / np.linalg.norm(arc, axis=1)[:, None]
+    x.x.scatter_forward()
+    slid = x.x.array.copy()
+    drift = smoothing.centre_edges()
+    assert 0.02 < drift < 0.04
+    assert np.array_equal(x.x.array, slid)
+    assert smoothing.centre_edges(above=0.0) == pytest.approx(drift)
+    assert smoothing.centre_edges(above=0.0) < 1e-12
