@@ -68,6 +68,12 @@ def test_jacobian_matches_finite_differences_when_deformed():
         sector(), [HookeanShell.koiter(E, NU, T)], [Clamped(1)], [SurfaceForce((0.0, 0.0, -1.0))]
     )
     shell.set_load_factor(1.0)
+    _deform(shell)
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
+def _deform(shell):
+    """A large deformation (rotations of order 1) and nonzero moments, the conditions held."""
     shell.w.sub(0).interpolate(
         lambda x: np.stack([0.3 * x[2] ** 2, 0.2 * x[0] * x[1], -0.4 * x[0] ** 2])
     )
@@ -75,7 +81,6 @@ def test_jacobian_matches_finite_differences_when_deformed():
     for bc in shell.bcs:
         bc.set(shell.w.x.array, alpha=0.0)
     shell.w.x.scatter_forward()
-    assert _jacobian_check(_solver_view(shell)) < 1e-6
 
 
 def test_rollup_reaches_the_exact_solution_of_its_model():
@@ -118,13 +123,7 @@ def test_jacobian_matches_finite_differences_with_an_active_moment():
     residual's derivative, deformed, on any number of ranks."""
     laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(0.5, zeta_c=1.0)]
     shell = HHJShell(sector(), laws, [Clamped(1)])
-    shell.w.sub(0).interpolate(
-        lambda x: np.stack([0.3 * x[2] ** 2, 0.2 * x[0] * x[1], -0.4 * x[0] ** 2])
-    )
-    shell.w.sub(1).interpolate(lambda x: np.stack([np.ones_like(x[0])] * 9) * 0.1)
-    for bc in shell.bcs:
-        bc.set(shell.w.x.array, alpha=0.0)
-    shell.w.x.scatter_forward()
+    _deform(shell)
     assert _jacobian_check(_solver_view(shell)) < 1e-6
 
 
