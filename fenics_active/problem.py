@@ -80,8 +80,9 @@ def defaults() -> dict:
 def shell(surface, laws, *, bending: str | None = None, **keywords):
     """A quasi-static shell problem by its bending discretisation: ``"c0ip"`` is
     `ShellProblem` (C0 interior penalty, every law and solver), ``"hhj"`` is
-    `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law,
-    load continuation); None: the default (`method_defaults`, "c0ip"). ``keywords`` go to
+    `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law
+    and laws of moments such as an active torque, load and arc-length continuation); None:
+    the default (`method_defaults`, "c0ip"). ``keywords`` go to
     the chosen class."""
     bending = bending or _DEFAULTS["bending"]
     if bending == "c0ip":
