@@ -102,7 +102,8 @@ add_test(NAME validate-plain
 # snap-arch and the buckling spectrum of stability-buckling) again with the HHJ bending method (hhj_shell). Left out, because HHJ
 # fails them (README): pinched-cylinder (1.37 % at 16 x 16 P3 against its 1 %: HHJ converges
 # from above under point loads) and thin-ring (at R/t = 10 the covariant bending measure is
-# 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on). slit-annular at
+# 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on); normal-torque and
+# flat-elastic-dispersion HHJ cannot pose (a normal torque; a flow). slit-annular at
 # its full 16 x 100 is in since the mixed Newton iteration (standard Newton diverged in its
 # first load step)
 add_test(NAME validate-hhj
