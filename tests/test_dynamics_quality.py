@@ -34,7 +34,6 @@ def _min_quality(drift):
     return CellMinimum(q, mesh)(), float(barycentre.x.array[0])
 
 
-@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="a one-cell mesh on COMM_SELF")
 def test_quality_sees_a_p2_cell_fold_at_its_corner():
     """A middle node slid by ¼ of its edge folds the cell at a corner (the map's Jacobian
     vanishes there): the quality's minimum over corners and barycentre falls to 0, while the
