@@ -231,7 +231,7 @@ class HHJShell:
         # angles about the edge's deformed tangent t (as in `forms` and `loads.LineMoment`),
         # to which the current normal is orthogonal; about the reference tangent τ a symmetry
         # edge's angle shrank by the cosine of the edge's own rotation, and a band folded in
-        # plane strain (active-hinge) bent 9-34 % too far
+        # plane strain (active-hinge) bent 9-68 % too far
         tau, t = ufl.cross(N, mu), boundary_edge_tangent(cur, N)
         for c in self.boundary:
             if c.prescribes_rotation:
@@ -264,7 +264,8 @@ class HHJShell:
             return None
         for law in self.active:
             name = type(law).__name__
-            if isinstance(law, CurvatureStiffening) and law.curvature_stiffness(self.state):
+            stiffening = isinstance(law, CurvatureStiffening)
+            if stiffening and law.curvature_stiffness(self.state) is not None:
                 raise ValueError(
                     f"bending='hhj': {name} has moments that depend on the curvature "
                     "(zeta_c_prime, zeta_c_tilde); use bending='c0ip'"
