@@ -38,7 +38,14 @@ on the reference surface (dS, ds its area and length), with
   same law's E1, E2; `laws.HookeanShell.koiter`: E1 = E t/(1 + ν), E2 = E t ν/(1 − ν²)), by
   default with ε
   interpolated cell by cell into Regge_{k−1} (`regge.ReggeMembrane`; ``membrane="plain"``
-  keeps ε itself, which locks on thin curved shells).
+  keeps ε itself, which locks on thin curved shells);
+- the tensions t̄ and normal torques m_n of the other laws (an active tension ζ Δμ, the
+  Hookean law's own H1, Helfrich's γ) enter the u rows as in `forms`, ∫ (t̄^{ij} δg_ij/2 +
+  m_n^i ε^j_k δΓ^k_ij/2) dS with the displacement's own strain, and m_n with the C0 edge
+  terms of the in-plane rotation's jump (`forms.InteriorPenalty.torque`, penalised by H1;
+  mirrored on symmetry edges): the in-plane rotation is a displacement field here as there,
+  so only the bending moments change discretisation (case normal-torque by either method:
+  the same displacements to 1e-12, 13.6 % off without the edge terms).
 
 Stationarity in σ gives 𝒞⁻¹σ = κ(u) in the HHJ sense (cell curvature and edge kinks
 together, tested against every σ), in u the virtual work of the moment on the distributional
@@ -52,11 +59,12 @@ term the angle from the reference normal: its work is then M times the edge's ro
 `loads.LineMoment`. On every other boundary edge σ_μμ = 0 and the term drops out.
 
 Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
-shell (E1, E2, F1, F2) with moments of other laws that add no bending stiffness (ζ_c
-validated, case active-hinge; ζ_PC's P(C) would be taken from the cells' curvature, as
-`forms` takes every moment, and is not validated here; ζ'_c and ζ̃_c, whose stiffness would
-see the cells' curvature and not the edge kinks, are refused, as are tensions and normal
-torques of other laws), and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
+shell (E1, E2, F1, F2, H1) with tensions, normal torques and moments of other laws that add
+no bending stiffness (ζ_c validated, case active-hinge; ζ_PC's P(C) would be taken from the
+cells' curvature, as `forms` takes every moment, and is not validated here; refused: ζ'_c
+and ζ̃_c, whose stiffness would see the cells' curvature and not the edge kinks, laws with
+a bending stiffness of their own such as Helfrich's κ, viscous laws, and the Hookean moduli
+beyond E1, E2, F1, F2, H1), and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
 Neunteufel & Schöberl 2019), pairing σ^{ij} with δC_ij, not the mixed C_i^j − C⁰_i^j that
 the paper's virtual work pairs with m̄^i_j (the difference, m̄^i_j C_ik δg^{kj}, is a
 membrane term of order strain × moment). The two agree to first order in the strain and
@@ -82,13 +90,14 @@ import ufl
 from petsc4py import PETSc
 
 from fenics_active import fields, meshes, solvers
+from fenics_active.forms import InteriorPenalty, internal_work_density
 from fenics_active.geometry import angle_between, boundary_edge_tangent, edge_angle
 from fenics_active.hhj import measures
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
-from fenics_active.laws.base import CurvatureStiffening, combine
+from fenics_active.laws.base import CurvatureStiffening, Stresses, TorqueStiff, combine
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
-from fenics_active.problem import defaults
+from fenics_active.problem import defaults, edge_stiffness
 from fenics_active.regge import ReggeMembrane
 
 _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
@@ -98,8 +107,9 @@ class HHJShell:
     """The nonlinear HHJ Koiter shell on ``surface`` (a `meshes.Surface` of triangles).
 
     ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers (e.g.
-    ``HookeanShell.koiter(E, nu, t)``) and laws that supply moments only, not depending on
-    the curvature (e.g. ``ActiveSurface(dmu, zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
+    ``HookeanShell.koiter(E, nu, t)``) and optionally H1, and laws of tensions, normal
+    torques and moments that do not depend on the curvature (e.g. ``ActiveSurface(dmu,
+    zeta=..., zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
     Symmetry, Pinned; ``loads``: SurfaceForce, LineForce, PointForce (dead) and LineMoment,
     all scaled by the load factor; ``membrane``: "regge" (default) or "plain". The interface
     of `problem.ShellProblem` that continuation and the validation cases use: ``solver`` (a
@@ -114,7 +124,8 @@ class HHJShell:
         degree = 2 if degree is None else degree
         membrane = membrane or defaults()["membrane"]  # `problem.method_defaults`
         hookean, self.active = self._split(laws)
-        self.moduli = self._moduli(hookean)
+        self.moduli, torque = self._moduli(hookean)
+        self.active += [torque] if torque is not None else []
         self._check(surface, degree, membrane, loads)
         self.mesh, self.surface, self.degree = surface.mesh, surface, degree
         self.boundary, self.loads = list(boundary), list(loads)
@@ -132,6 +143,7 @@ class HHJShell:
         self.load_factor = dolfinx.fem.Constant(self.mesh, 0.0)
         self.state = ShellState(self.mesh, ufl.split(self.w)[0])
         self.N = meshes.reference_normal(self.mesh)
+        self.stresses = self._other_stresses()
         self.bcs = self._displacement_bcs() + self._moment_bcs()
         E1, E2 = self.moduli["E1"], self.moduli["E2"]
         self.operators = []
@@ -143,9 +155,9 @@ class HHJShell:
                 )
             )  # fmt: skip
         self.residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
-        active = self._active_moment_residual()
-        if active is not None:
-            self.residual += active
+        for extra in (self._active_moment_residual(), self._other_work()):
+            if extra is not None:
+                self.residual += extra
         self._points = self._point_dofs()
         self._options = dict(options or {})
         self.solver = solvers.NewtonSolver(
@@ -166,11 +178,15 @@ class HHJShell:
 
     @staticmethod
     def _moduli(law):
-        """E1, E2, F1, F2 of the isotropic Hookean law, refused otherwise."""
+        """(E1, E2, F1, F2 of the Hookean law, a `laws.HookeanShell` of its normal-torque
+        modulus H1 or None); other moduli are refused."""
         moduli = dict(law.moduli)
+        torque = {"H1": moduli.pop("H1")} if "H1" in moduli else None
         others = sorted(set(moduli) - {"E1", "E2", "F1", "F2"})
         if others:
-            raise ValueError(f"bending='hhj' has the moduli E1, E2, F1, F2 only; got also {others}")
+            raise ValueError(
+                f"bending='hhj' has the moduli E1, E2, F1, F2, H1 only; got also {others}"
+            )
         for name in ("E1", "E2", "F1", "F2"):
             value = moduli.setdefault(name, 0.0)
             if not isinstance(value, numbers.Real):
@@ -179,7 +195,7 @@ class HHJShell:
                 )
         if not moduli["F1"] > 0 or not moduli["F1"] + 2 * moduli["F2"] > 0:
             raise ValueError(f"bending='hhj' needs F1 > 0 and F1 + 2 F2 > 0, got {moduli}")
-        return {k: float(v) for k, v in moduli.items()}
+        return {k: float(v) for k, v in moduli.items()}, torque and HookeanShell(**torque)
 
     @staticmethod
     def _check(surface, degree, membrane, loads):
@@ -253,30 +269,34 @@ class HHJShell:
                 work += load.work(self.state, u, m)  # f·u: the force is dead
         return work
 
-    def _active_moment(self):
-        """σ_a = J e_i m^{ij} e_j, the other laws' moment m̄^i_j as a tensor of the
-        reference surface per reference area (e_i its tangents, m^{ij} = m̄^i_k g^{kj} with
-        the current metric, J the area ratio), or None without other laws. Refused: laws
-        with a tension or a normal torque (the membrane here is Hookean only) and moments
-        that depend on the curvature (`laws.base.CurvatureStiffening`: they would see the
-        cells' curvature and not the edge kinks)."""
-        if not self.active:
-            return None
+    def _other_stresses(self):
+        """The summed `laws.Stresses` of the laws beside the Hookean moduli E1, E2, F1, F2.
+        Refused: viscous laws (a flow, `dynamics.Flow`, has C0-IP bending only), laws with
+        a bending stiffness of their own (Helfrich's κ: its edge penalty is C0-IP's) and
+        moments that depend on the curvature (`laws.base.CurvatureStiffening`): these
+        would see the cells' curvature and not the edge kinks."""
         for law in self.active:
             name = type(law).__name__
+            if getattr(law, "kind", None) == "dissipative":
+                raise ValueError(f"bending='hhj' is quasi-static: {name} needs a flow (c0ip)")
+            scale = law.bending_scale()
+            if not (isinstance(scale, numbers.Real) and scale == 0):
+                raise ValueError(
+                    f"bending='hhj': {name} has a bending stiffness of its own; use bending='c0ip'"
+                )
             stiffening = isinstance(law, CurvatureStiffening)
             if stiffening and law.curvature_stiffness(self.state) is not None:
                 raise ValueError(
                     f"bending='hhj': {name} has moments that depend on the curvature "
                     "(zeta_c_prime, zeta_c_tilde); use bending='c0ip'"
                 )
-            stresses = law.stresses(self.state)
-            if stresses.tension is not None or stresses.normal_torque is not None:
-                raise ValueError(
-                    f"bending='hhj' takes laws of moments only besides the HookeanShell; "
-                    f"{name} has a tension or a normal torque (use bending='c0ip')"
-                )
-        moment = combine(self.active, self.state).moment
+        return combine(self.active, self.state)
+
+    def _active_moment(self):
+        """σ_a = J e_i m^{ij} e_j, the other laws' moment m̄^i_j as a tensor of the
+        reference surface per reference area (e_i its tangents, m^{ij} = m̄^i_k g^{kj} with
+        the current metric, J the area ratio), or None without one."""
+        moment = self.stresses.moment
         if moment is None:
             return None
         cur, rest = self.state.cur, self.state.rest
@@ -291,6 +311,33 @@ class HHJShell:
             return None
         s_hat = ufl.split(ufl.TestFunction(self.W))[1]
         return self.D * ufl.inner(self._compliance(sigma_a), s_hat) * self._measures().dx
+
+    def _other_work(self):
+        """The other laws' tensions t̄ and normal torques m_n in the u rows, as in `forms`:
+        ∫ (t̄^{ij} δg_ij/2 + m_n^i ε^j_k δΓ^k_ij/2) J dS with the displacement's own strain
+        (the Regge interpolation is the Hookean membrane's), and where m_n is present the
+        C0 edge terms of the in-plane rotation's jump (`forms.InteriorPenalty.torque`,
+        penalised by the laws' torque stiffness, H1), mirrored on symmetry edges; None
+        without either."""
+        st = self.stresses
+        st = Stresses(tension=st.tension, normal_torque=st.normal_torque)
+        v = self.displacement_of(ufl.TestFunction(self.W))
+        density = internal_work_density(self.state, st, v)
+        if density is None:
+            return None
+        m = self._measures()
+        work = density * self.state.cur.area_ratio * m.dx
+        if st.normal_torque is None:
+            return work
+        scales = [law.torque_scale() for law in self.active if isinstance(law, TorqueStiff)]
+        H = edge_stiffness(self.mesh, scales)
+        penalty = InteriorPenalty(cell_diameter=meshes.cell_diameter(self.mesh))
+        work += penalty.torque(self.state, st.normal_torque, v, H, self.N, m.dS)
+        for c in self.boundary:
+            if getattr(c, "holds_in_plane_rotation", False):
+                edge = m.ds(c.tag)
+                work += penalty.torque_mirrored(self.state, st.normal_torque, v, H, self.N, edge)
+        return work
 
     def _compliance(self, sigma):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""

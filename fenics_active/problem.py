@@ -80,8 +80,9 @@ def defaults() -> dict:
 def shell(surface, laws, *, bending: str | None = None, **keywords):
     """A quasi-static shell problem by its bending discretisation: ``"c0ip"`` is
     `ShellProblem` (C0 interior penalty, every law and solver), ``"hhj"`` is
-    `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law
-    and laws of moments such as an active torque, load and arc-length continuation); None:
+    `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law,
+    with H1, and laws of tensions, normal torques and moments such as active ones, load and
+    arc-length continuation); None:
     the default (`method_defaults`, "c0ip"). ``keywords`` go to
     the chosen class."""
     bending = bending or _DEFAULTS["bending"]
@@ -151,7 +152,7 @@ def _membrane_split(laws, membrane, membrane_quadrature_degree):
     return kept, (E1, E2)
 
 
-def _stiffness(mesh, scales):
+def edge_stiffness(mesh, scales):
     """The sum of edge stiffnesses ``scales``, zeros left out: a Constant for numbers (new
     moduli reuse the compiled form), a UFL expression, or None if nothing is left."""
     scales = [s for s in scales if not (isinstance(s, (int, float)) and s == 0)]
@@ -319,7 +320,7 @@ class ShellProblem:
         Σ of the laws' normal-torque stiffnesses (``torque_scale()``, H1 of a Hookean shell),
         a Constant, a UFL expression or None."""
         scales = [law.torque_scale() for law in self.laws if isinstance(law, TorqueStiff)]
-        return _stiffness(self.mesh, scales)
+        return edge_stiffness(self.mesh, scales)
 
     def rate_torque_scale(self):
         """H of the edge penalty on the jump's change over a step (None in quasi-static
@@ -327,7 +328,7 @@ class ShellProblem:
         scales = [
             law.rate_torque_scale(self.state) for law in self.laws if isinstance(law, RateTorque)
         ]
-        return _stiffness(self.mesh, scales)
+        return edge_stiffness(self.mesh, scales)
 
     def _residual(self, N, md):
         s, st, v, ms = self.state, self.stresses, self.v, self.measures

@@ -10,10 +10,10 @@ from mpi4py import MPI
 from petsc4py import PETSc
 from test_variations import _jacobian_check
 
-from fenics_active.boundary import Clamped, Symmetry
+from fenics_active.boundary import Clamped, SimplySupported, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
-from fenics_active.laws import ActiveSurface, HookeanShell
+from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
 from fenics_active.loads import FollowerPressure, LineMoment, SurfaceForce
 from fenics_active.problem import shell
 from fenics_active.validation import elastic
@@ -127,6 +127,34 @@ def test_jacobian_matches_finite_differences_with_an_active_moment():
     assert _jacobian_check(_solver_view(shell)) < 1e-6
 
 
+def test_jacobian_matches_finite_differences_with_a_tension_and_a_normal_torque():
+    """An active tension ζ Δμ and the normal torque of H1 enter the displacement rows as in
+    `forms`, with the edge terms of the in-plane rotation's jump, mirrored on a symmetry
+    edge: the Jacobian is the residual's derivative, deformed, on any number of ranks."""
+    law = HookeanShell(**HookeanShell.koiter(E, NU, T).moduli, H1=0.3)
+    laws = [law, ActiveSurface(0.5, zeta=2.0, zeta_c=1.0)]
+    shell = HHJShell(sector(), laws, [Clamped(flat.BOTTOM), Symmetry(flat.LEFT, 0)])
+    _deform(shell)
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
+def test_active_tension_contracts_a_free_sheet_exactly():
+    """A quarter of a free flat sheet (symmetry planes x = 0, y = 0) under an active tension
+    γ = ζ Δμ contracts uniformly by the stretch s with (E1 + 2 E2)(s² − 1)/2 + γ = 0 (t̄ of
+    the Hookean law, S/J with J = s², cancels γ g^{ij}: the state is exact for P2 and its
+    Regge strain): the corner moves by (s − 1)(1, 1, 0) to round-off."""
+    E1, E2, gamma = 2.0, 0.5, 0.3
+    surface = flat.rectangle(1.0, 1.0, 3, 3, order=1)
+    laws = [HookeanShell(E1=E1, E2=E2, F1=1e-3), ActiveSurface(1.0, zeta=gamma)]
+    boundary = [Symmetry(flat.LEFT, 0), Symmetry(flat.BOTTOM, 1), SimplySupported(flat.TOP, (2,))]
+    shell_ = shell(surface, laws, bending="hhj", boundary=boundary)
+    shell_.set_load_factor(1.0)
+    report = shell_.solve()
+    assert report.converged
+    s = np.sqrt(1 - 2 * gamma / (E1 + 2 * E2))
+    assert np.abs(shell_.evaluate((1.0, 1.0, 0.0)) - (s - 1) * np.array([1, 1, 0])).max() < 1e-10
+
+
 def test_active_band_folds_a_plate_by_the_exact_angle():
     """E2 in plane strain (symmetry edges along the strip): a band of active torque folds the
     plate by θ = w ζ_c Δμ/(F1 + F2) and the rest stays flat. Measured on 20 × 1 P2 cells:
@@ -165,12 +193,13 @@ def test_arclength_refuses_line_moments():
     "laws, keywords, message",
     [
         ([HookeanShell.koiter(E, NU, T)] * 2, {}, "one HookeanShell"),
-        ([HookeanShell(E1=1.0, F1=1.0, G1=0.5)], {}, "G1"),
+        ([HookeanShell(E1=1.0, F1=1.0, G1=0.5, H1=0.1)], {}, "G1"),
         ([HookeanShell.koiter(E, NU, T)], {"degree": 1}, "degree >= 2"),
         ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
         ([HookeanShell.koiter(E, NU, T)], {"constraints": ()}, "does not take"),
         ([HookeanShell.koiter(E, NU, T)], {"loads": [FollowerPressure(1.0)]}, "FollowerPressure"),
-        ([HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta=1.0)], {}, "moments only"),
+        ([HookeanShell.koiter(E, NU, T), ViscousSurface(eta=1.0)], {}, "quasi-static"),
+        ([HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0)], {}, "bending stiffness"),
         (
             [HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta_c_prime=1.0)],
             {},

@@ -41,7 +41,7 @@ from fenics_active.boundary import SimplySupported, Symmetry
 from fenics_active.dynamics import Flow
 from fenics_active.laws import HookeanShell, ViscousSurface
 from fenics_active.loads import SurfaceForce
-from fenics_active.problem import ShellProblem
+from fenics_active.problem import defaults, shell
 from fenics_active.validation import RunStats, bound, record, register
 from geometries import flat
 
@@ -84,10 +84,10 @@ def _strip_surface(ny: int, p=STRIP, half=False):
 def strip_problem(ny: int, degree: int, p=STRIP, half=False, **method):
     """The strip on (ny/4) × ny cells (ny divisible by 4), or with ``half`` its lower half
     on (ny/4) × (ny/2) cells with a symmetry plane at y = W/2, where U' = 0 (the in-plane
-    rotation vanishes: `boundary.Symmetry`); ``method``: `ShellProblem` keywords."""
+    rotation vanishes: `boundary.Symmetry`); ``method``: `problem.shell` keywords (``bending``)."""
     H1 = 2 * p["E1"] * p["ell"] ** 2
     law = HookeanShell(E1=p["E1"], E2=p["E2"], F1=p["F1"], H1=H1)
-    return ShellProblem(
+    return shell(
         _strip_surface(ny, p, half),
         [law],
         boundary=_strip_edges(half),
@@ -162,7 +162,9 @@ def normal_torque(level: str):
     y = ℓ against U (full: 16 cells across, ≤ 1e-3; coarse: 8, 1e-2), both 12–18 % away from
     the answer without H1, and the L2 error of the in-plane rotation φ (≤ 1e-3, 1e-2); the
     lower half with a symmetry plane at y = W/2: u_x there; the strip as a viscous flow with
-    λ = H1 (`strip_flow`, P3): v_x at the mid-line and at y = ℓ against the same U."""
+    λ = H1 (`strip_flow`, P3): v_x at the mid-line and at y = ℓ against the same U. With
+    ``--bending hhj`` the two strips are `hhj_shell.HHJShell` (H1 and its edge terms in the
+    displacement rows) and the flow, C0-IP only, is left out."""
     ny, tol = (16, 1e-3) if level == "full" else (8, 1e-2)
     problem, stats = strip_solve(ny, 3)
     p = STRIP
@@ -177,6 +179,8 @@ def normal_torque(level: str):
     value = half.evaluate((p["L"] / 2, p["W"] / 2, 0.0))[0]
     quantity = "half strip: u_x at the symmetry plane"
     out.append(record("normal-torque", quantity, value, strip_exact(p["W"] / 2), tol, stats))
+    if defaults()["bending"] != "c0ip":  # a flow (`dynamics.Flow`) has C0-IP bending only
+        return out
     flow, stats = strip_flow(ny)
     for y, name in ((p["W"] / 2, "mid-line"), (p["ell"], "y = ell")):
         value = fields.evaluate(flow.u, (p["L"] / 2, y, 0.0))[0] / float(flow.dt.value)
