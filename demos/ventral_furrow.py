@@ -77,6 +77,9 @@ surface = ellipsoid(A, B, B, h=h, order=2, comm=comm)
 # resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its path folds back (load control stalls
 # there), a mesh artefact that h = 15 does not show. The plain P2 membrane (``degree=2,
 # membrane="plain"``) passes it on the coarse mesh only because it locks, which stiffens it.
+# Beyond Δμ ≈ 1.5 the depth is a number of the mesh (`benchmarks/furrow_methods.py`: the
+# band bends to radii below its thickness, and 30 / 15 / 10 µm cells give 18.9 / 18.0 /
+# 16.9 µm at Δμ = 2.25 by HHJ); up to Δμ ≈ 1 meshes and bending methods agree to 2 %.
 
 # %%
 shell = HookeanShell.koiter(1.0, 0.4, 8.0)

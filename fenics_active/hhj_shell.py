@@ -30,8 +30,9 @@ on the reference surface (dS, ds its area and length), with
   F2 = D ν), so that σ = 𝒞 κ in the smooth limit, the bending moment; with other laws of
   moments (the active torque ζ_c Δμ of `laws.ActiveSurface`, label
   ``ConstitutiveEquationmij``) the σ rows get + ∫ ŝ : 𝒞⁻¹σ_a, so that σ = 𝒞 κ + σ_a, with
-  σ_a = J e_i m^{ij} e_j their moment m̄^i_j raised by the current metric (m^{ij} =
-  m̄^i_k g^{kj}) on the reference tangents e_i, per reference area (J = dS/dS_0). σ_a is not
+  σ_a = J e_i m^{ij} e_j their moment m̄^i_j with its index raised (m^{ij} = m̄^i_k g^{kj}
+  by the current metric with the covariant measure, by the rest metric G with the mixed one,
+  below) on the reference tangents e_i, per reference area (J = dS/dS_0). σ_a is not
   varied in the u rows: active moments have no potential, the residual is not a
   derivative there, and the Jacobian is the residual's;
 - W_m the Hookean membrane energy of the Green–Lagrange strain, E1/2 |ε|² + E2/2 (tr ε)² (the
@@ -64,14 +65,26 @@ no bending stiffness (ζ_c validated, case active-hinge; ζ_PC's P(C) would be t
 cells' curvature, as `forms` takes every moment, and is not validated here; refused: ζ'_c
 and ζ̃_c, whose stiffness would see the cells' curvature and not the edge kinks, laws with
 a bending stiffness of their own such as Helfrich's κ, viscous laws, and the Hookean moduli
-beyond E1, E2, F1, F2, H1), and its bending measure is Koiter's covariant C_ij − C⁰_ij (that of
-Neunteufel & Schöberl 2019), pairing σ^{ij} with δC_ij, not the mixed C_i^j − C⁰_i^j that
-the paper's virtual work pairs with m̄^i_j (the difference, m̄^i_j C_ik δg^{kj}, is a
-membrane term of order strain × moment). The two agree to first order in the strain and
-differ by O(t²/L²) at large rotation: rolled up by an end moment, a strip shortens with this
-measure and lengthens with the mixed one, and either way its end turns by slightly more than
-2π at m = 1: the tip stops 4.572e-4 L short of the clamp
-(docs/derivations/rollup_covariant.py; mixed: 4.567e-4 L,
+beyond E1, E2, F1, F2, H1).
+
+Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
+Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
+G_jk κ_i^k)/2 of κ_i^j = C_i^j − C⁰_i^j (label ``ElasticConstitutiveEquationmij``, the
+measure of `laws.HookeanShell` by C0-IP), which pairs σ_a with δC_i^j as the paper's
+virtual work pairs m̄^i_j (`_cell_measure`; the kinks keep their angle: their share of the
+difference, a curvature times the strain, vanishes with h). The difference
+m̄^i_j C_ik δg^{kj} is a membrane term of order curvature × moment: of relative order t²/L²
+for the elastic moment F κ, but not for an active moment, which does not scale with t: a
+sphere holding its volume under a uniform active moment M has the pressure −2M/R² with the
+mixed measure (the paper's) and +2M/R² with the covariant one (tests/test_hhj_shell.py).
+The default is therefore "mixed" where other laws supply a moment and "covariant" for the
+Hookean shell alone (every HHJ number of the README before stop 27). On the ventral
+furrow's scene (benchmarks/furrow_methods.py) the mixed measure agrees with C0-IP to 0.03 %
+in depth at Δμ = 0.3 and 0.24 % at 0.9 on the same cells. On a flat reference the two
+measures agree to first order in the strain and differ by O(t²/L²) at large rotation:
+rolled up by an end moment, a strip shortens with the covariant measure and lengthens with
+the mixed one, and either way its end turns by slightly more than 2π at m = 1: the covariant
+tip stops 4.572e-4 L short of the clamp (docs/derivations/rollup_covariant.py; mixed: 4.567e-4 L,
 docs/derivations/rollup_extensible.py), against E1's inextensible reference. The measure
 b_ij/J − B_ij of the anchor's repository (J the area ratio) was tried: on a strip with free
 long edges it widens the strip instead (ε_yy = D k²/A, measured 2.24e-4) and misses E1 by as
@@ -111,7 +124,9 @@ class HHJShell:
     torques and moments that do not depend on the curvature (e.g. ``ActiveSurface(dmu,
     zeta=..., zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
     Symmetry, Pinned; ``loads``: SurfaceForce, LineForce, PointForce (dead) and LineMoment,
-    all scaled by the load factor; ``membrane``: "regge" (default) or "plain". The interface
+    all scaled by the load factor; ``membrane``: "regge" (default) or "plain"; ``measure``:
+    "covariant" or "mixed" (module docstring; default: "mixed" where other laws supply a
+    moment, else "covariant"); ``constraints``: as `problem.ShellProblem`'s. The interface
     of `problem.ShellProblem` that continuation and the validation cases use: ``solver`` (a
     `solvers.NewtonSolver` under ``prefix``), ``set_load_factor``, ``solve``,
     ``continuation``, ``evaluate``; `problem.shell` chooses between the two.
@@ -119,10 +134,13 @@ class HHJShell:
 
     def __init__(
         self, surface, laws, boundary=(), loads=(), degree=None, membrane=None,
-        quadrature_degree=None, prefix="hhj_", options=None, mixed_newton=True,
+        quadrature_degree=None, prefix="hhj_", options=None, mixed_newton=True, constraints=(),
+        measure=None,
     ):  # fmt: skip
         degree = 2 if degree is None else degree
         membrane = membrane or defaults()["membrane"]  # `problem.method_defaults`
+        if measure not in (None, "covariant", "mixed"):
+            raise ValueError(f"bending='hhj': measure 'covariant' or 'mixed', not {measure!r}")
         hookean, self.active = self._split(laws)
         self.moduli, torque = self._moduli(hookean)
         self.active += [torque] if torque is not None else []
@@ -143,7 +161,10 @@ class HHJShell:
         self.load_factor = dolfinx.fem.Constant(self.mesh, 0.0)
         self.state = ShellState(self.mesh, ufl.split(self.w)[0])
         self.N = meshes.reference_normal(self.mesh)
-        self.stresses = self._other_stresses()
+        self.other_stresses = self._other_stresses()
+        self.measure = measure or (
+            "mixed" if self.other_stresses.moment is not None else "covariant"
+        )
         self.bcs = self._displacement_bcs() + self._moment_bcs()
         E1, E2 = self.moduli["E1"], self.moduli["E2"]
         self.operators = []
@@ -158,11 +179,19 @@ class HHJShell:
         for extra in (self._active_moment_residual(), self._other_work()):
             if extra is not None:
                 self.residual += extra
+        v = self.displacement_of(ufl.TestFunction(self.W))
+        self.constraints = [c.bind(self.state, self._measures().dx) for c in constraints]
+        for c in self.constraints:
+            self.residual += c.work(self.state, v)
         self._points = self._point_dofs()
         self._options = dict(options or {})
-        self.solver = solvers.NewtonSolver(
-            self.residual, self.w, self.bcs, prefix, options, self._nodal, self.operators
-        )
+        args = (self.bcs, prefix, options, self._nodal, self.operators)
+        if self.constraints:
+            self.solver = solvers.ConstrainedNewtonSolver(
+                self.residual, self.w, self.constraints, *args
+            )
+        else:
+            self.solver = solvers.NewtonSolver(self.residual, self.w, *args)
 
     @staticmethod
     def _split(laws):
@@ -241,7 +270,7 @@ class HHJShell:
         def nn(side):
             return ufl.dot(mu(side), sigma(side) * mu(side))
 
-        cells = ufl.inner(sigma, rest.ambient(cur.C - rest.C)) * m.dx
+        cells = ufl.inner(sigma, rest.ambient(self._cell_measure())) * m.dx
         kink = edge_angle(cur, N) - edge_angle(rest, N)
         b = cells + (nn("+") + nn("-")) / 2 * kink * m.dS
         # angles about the edge's deformed tangent t (as in `forms` and `loads.LineMoment`),
@@ -258,6 +287,17 @@ class HHJShell:
             if isinstance(load, LineMoment):
                 b += ufl.dot(mu, sigma * mu) * angle_between(cur.n, rest.n, t) * m.ds(load.tag)
         return b
+
+    def _cell_measure(self):
+        """The curvature change inside cells, a covariant tensor of the cell coordinates:
+        Koiter's C_ij − C⁰_ij (``measure="covariant"``, Neunteufel & Schöberl), or the
+        paper's c_ij = (G_ik κ_j^k + G_jk κ_i^k)/2 of the mixed κ_i^j = C_i^j − C⁰_i^j,
+        lowered by the rest metric G (``"mixed"``: the measure of `laws.HookeanShell` by
+        C0-IP; the kinks keep their angle, whose share of the difference, a curvature times
+        the strain, vanishes with h)."""
+        if self.measure == "mixed":
+            return self.state.lowered_bending_strain()
+        return self.state.cur.C - self.state.rest.C
 
     def _external(self, m):
         """W_ext at load factor 1 (dead forces; moments enter through σ_μμ, point forces
@@ -296,11 +336,12 @@ class HHJShell:
         """σ_a = J e_i m^{ij} e_j, the other laws' moment m̄^i_j as a tensor of the
         reference surface per reference area (e_i its tangents, m^{ij} = m̄^i_k g^{kj} with
         the current metric, J the area ratio), or None without one."""
-        moment = self.stresses.moment
+        moment = self.other_stresses.moment
         if moment is None:
             return None
-        cur, rest = self.state.cur, self.state.rest
-        return self.state.area_ratio * rest.e * (moment * cur.g_inv) * rest.e.T
+        rest = self.state.rest
+        metric = self.state.cur if self.measure == "covariant" else rest
+        return self.state.area_ratio * rest.e * (moment * metric.g_inv) * rest.e.T
 
     def _active_moment_residual(self):
         """+∫ D ŝ : 𝒞⁻¹ σ_a dS: the σ rows of the complementary energy
@@ -319,7 +360,7 @@ class HHJShell:
         C0 edge terms of the in-plane rotation's jump (`forms.InteriorPenalty.torque`,
         penalised by the laws' torque stiffness, H1), mirrored on symmetry edges; None
         without either."""
-        st = self.stresses
+        st = self.other_stresses
         st = Stresses(tension=st.tension, normal_torque=st.normal_torque)
         v = self.displacement_of(ufl.TestFunction(self.W))
         density = internal_work_density(self.state, st, v)

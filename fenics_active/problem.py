@@ -81,8 +81,8 @@ def shell(surface, laws, *, bending: str | None = None, **keywords):
     """A quasi-static shell problem by its bending discretisation: ``"c0ip"`` is
     `ShellProblem` (C0 interior penalty, every law and solver), ``"hhj"`` is
     `hhj_shell.HHJShell` (moments in the HHJ space: no penalty; one isotropic Hookean law,
-    with H1, and laws of tensions, normal torques and moments such as active ones, load and
-    arc-length continuation); None:
+    with H1, and laws of tensions, normal torques and moments such as active ones, load,
+    constraints and arc-length continuation; ``measure``, its bending measure); None:
     the default (`method_defaults`, "c0ip"). ``keywords`` go to
     the chosen class."""
     bending = bending or _DEFAULTS["bending"]
@@ -100,6 +100,8 @@ def shell(surface, laws, *, bending: str | None = None, **keywords):
             "prefix",
             "options",
             "mixed_newton",
+            "constraints",
+            "measure",
         }
         if unknown:
             raise ValueError(f"bending='hhj' does not take {sorted(unknown)}")

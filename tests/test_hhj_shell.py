@@ -127,6 +127,15 @@ def test_jacobian_matches_finite_differences_with_an_active_moment():
     assert _jacobian_check(_solver_view(shell)) < 1e-6
 
 
+def test_jacobian_matches_finite_differences_with_the_covariant_measure():
+    """``measure="covariant"`` with an active moment (σ_a raised by the current metric; the
+    default with a moment is "mixed"): the Jacobian is the residual's derivative, deformed."""
+    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(0.5, zeta_c=1.0)]
+    shell = HHJShell(sector(), laws, [Clamped(1)], measure="covariant")
+    _deform(shell)
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
 def test_jacobian_matches_finite_differences_with_a_tension_and_a_normal_torque():
     """An active tension ζ Δμ and the normal torque of H1 enter the displacement rows as in
     `forms`, with the edge terms of the in-plane rotation's jump, mirrored on a symmetry
@@ -153,6 +162,36 @@ def test_active_tension_contracts_a_free_sheet_exactly():
     assert report.converged
     s = np.sqrt(1 - 2 * gamma / (E1 + 2 * E2))
     assert np.abs(shell_.evaluate((1.0, 1.0, 0.0)) - (s - 1) * np.array([1, 1, 0])).max() < 1e-10
+
+
+@pytest.mark.parametrize(
+    "bending, keywords, sign",
+    [("c0ip", {"degree": 3}, 1), ("hhj", {}, 1), ("hhj", {"measure": "covariant"}, -1)],
+)
+def test_a_sphere_holding_its_volume_balances_a_uniform_active_moment(bending, keywords, sign):
+    """A closed sphere of radius R under a uniform isotropic active moment m̄ = M δ with its
+    volume held stays a sphere, and the pressure does the work of the moment: the paper's
+    pairing m̄^i_j δC_i^j = M δ(2/R) gives p = −2M/R² (C0-IP, and HHJ's default with a law
+    of moments, the mixed measure); Koiter's covariant pairing M g^{ij} δC_ij = +2M δR/R²
+    gives +2M/R² (`hhj_shell`'s departure, asserted). The ventral furrow's scene builder:
+    pins, the volume, `problem.shell`. Measured at h = R/2 (P2 HHJ, P3 C0-IP): 0.955
+    (C0-IP), 0.950 (HHJ) of −2M/R²; HHJ 0.986 at h = R/4."""
+    from fenics_active.boundary import Pinned
+    from fenics_active.constraints import EnclosedVolume
+    from geometries import ellipsoid
+
+    R, M = 1.0, 0.02
+    surface = ellipsoid(R, R, R, h=0.5, order=2)
+    moment = dolfinx.fem.Constant(surface.mesh, 0.0)
+    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(moment, zeta_c=1.0)]
+    pins = [Pinned((R, 0, 0)), Pinned((-R, 0, 0), (1, 2)), Pinned((0, 0, R), (1,))]
+    volume = EnclosedVolume()
+    problem = shell(surface, laws, bending=bending, boundary=pins, constraints=[volume], **keywords)
+    moment.value = M
+    assert problem.solve().converged
+    assert abs(volume.pressure / (-2 * M / R**2) - sign) < 0.06
+    # the moment would bend a free shell by R² M/F ≈ 1.9: it stays a sphere to 1e-3 of that
+    assert np.abs(problem.u.x.array).max() < 2 * M / (E * T)
 
 
 def test_active_band_folds_a_plate_by_the_exact_angle():
@@ -196,7 +235,7 @@ def test_arclength_refuses_line_moments():
         ([HookeanShell(E1=1.0, F1=1.0, G1=0.5, H1=0.1)], {}, "G1"),
         ([HookeanShell.koiter(E, NU, T)], {"degree": 1}, "degree >= 2"),
         ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
-        ([HookeanShell.koiter(E, NU, T)], {"constraints": ()}, "does not take"),
+        ([HookeanShell.koiter(E, NU, T)], {"penalty": None}, "does not take"),
         ([HookeanShell.koiter(E, NU, T)], {"loads": [FollowerPressure(1.0)]}, "FollowerPressure"),
         ([HookeanShell.koiter(E, NU, T), ViscousSurface(eta=1.0)], {}, "quasi-static"),
         ([HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0)], {}, "bending stiffness"),
