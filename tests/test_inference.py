@@ -93,7 +93,10 @@ def test_adjoint_solves_the_transposed_jacobian(sheet):
     comm = problem.mesh.comm
     lhs, rhs = (comm.allreduce(float(a @ b)) for a, b in ((lam, Jz), (w, z)))
     _same_on_every_rank(comm, [lhs, rhs])
-    assert lhs == pytest.approx(rhs, rel=1e-6)  # measured 2.3e-7 (1 rank), 1.1e-7 (2)
+    # measured 2.3e-7 (1 rank), 1.1e-7 (2); once 1.28e-6 on 2 ranks inside a whole make
+    # test (stop 27; the same clone's next run 1.1e-7 again: the differences of R at h = 1e-4
+    # are at their round-off)
+    assert lhs == pytest.approx(rhs, rel=1e-5)
 
 
 def test_sensitivity_matches_differences_of_the_residual(sheet):
