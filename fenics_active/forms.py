@@ -220,6 +220,15 @@ class InteriorPenalty:
         measure = elastic if rate is None else rate
         return self._terms(stretch * mean, measure, u, v, penalties) / 2 * ds
 
+    def torque_terms(self, state, torque, v, H, N, dS, ds, boundary, H_rate=None):
+        """`torque` on the interior edges and `torque_mirrored` on the ``boundary``
+        conditions that hold the in-plane rotation (``ds(tag)`` their edges)."""
+        terms = self.torque(state, torque, v, H, N, dS, H_rate)
+        for c in boundary:
+            if getattr(c, "holds_in_plane_rotation", False):
+                terms += self.torque_mirrored(state, torque, v, H, N, ds(c.tag), H_rate)
+        return terms
+
     def _sizes(self):
         """(h_T, a_T): the diameters of the elastic and viscous penalties, and the smallest
         altitudes of the fluid's (the diameters where no altitudes are set)."""

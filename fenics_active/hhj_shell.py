@@ -373,12 +373,9 @@ class HHJShell:
         scales = [law.torque_scale() for law in self.active if isinstance(law, TorqueStiff)]
         H = edge_stiffness(self.mesh, scales)
         penalty = InteriorPenalty(cell_diameter=meshes.cell_diameter(self.mesh))
-        work += penalty.torque(self.state, st.normal_torque, v, H, self.N, m.dS)
-        for c in self.boundary:
-            if getattr(c, "holds_in_plane_rotation", False):
-                edge = m.ds(c.tag)
-                work += penalty.torque_mirrored(self.state, st.normal_torque, v, H, self.N, edge)
-        return work
+        return work + penalty.torque_terms(
+            self.state, st.normal_torque, v, H, self.N, m.dS, m.ds, self.boundary
+        )
 
     def _compliance(self, sigma):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""

@@ -353,11 +353,9 @@ class ShellProblem:
                 R += self.penalty.constrained(s, st.moment, v, D, N, target, edge, **penalties)
         if st.normal_torque is not None:
             H, H_rate = self.torque_scale(), self.rate_torque_scale()
-            R += self.penalty.torque(s, st.normal_torque, v, H, N, dS, H_rate)
-            for b in self.boundary:
-                if getattr(b, "holds_in_plane_rotation", False):
-                    edge = ms.ds(b.tag)
-                    R += self.penalty.torque_mirrored(s, st.normal_torque, v, H, N, edge, H_rate)
+            R += self.penalty.torque_terms(
+                s, st.normal_torque, v, H, N, dS, ms.ds, self.boundary, H_rate
+            )
         for load in self.loads:
             if hasattr(load, "work"):
                 factor = self.load_factor if getattr(load, "scaled", True) else 1.0
