@@ -26,8 +26,10 @@ moduli and the rest metric G. Residual and Jacobian are its exact derivatives,
 where c = Iᵀ M_T e_T are the dual stresses at the interpolation points (I: the element's
 interpolation matrix) and ∂e_a = ∇φ_a E the change of the cell basis e_i = ∂_i x by the
 displacement basis function φ_a (ε̂ is quadratic in u, so this is the whole second
-derivative). ε̂, ∂ε̂/∂u and ∂e/∂u at the points are compiled `dolfinx.fem.Expression`s; the
-products are numpy over the rank's own cells, added to the assembled residual and Jacobian.
+derivative). ε̂ and ∂ε̂/∂u at the points are compiled `dolfinx.fem.Expression`s; ∂e_a is
+the reference derivative of φ_a, the same on every cell, so Σ_k ∂e_a ∂e_b is taken once.
+The products are batched matrix products over the rank's own cells (numpy), added to the
+assembled residual and Jacobian.
 
 Mixed Newton (Magisano, Leonetti & Garcea, CMAME 313 (2017) 986): the membrane stress of
 the Jacobian's geometric term is an unknown of its own. Newton on the pair (u, s), with the
@@ -115,7 +117,6 @@ class ReggeMembrane:
         w = state.u if unknown is None else unknown
         self.unknown = w
         self.dstrain = self._expression(ufl.derivative(strain, w, dw), points)
-        self.dbasis = self._expression(ufl.grad(du) * E, points)
         self._mass_setup(state, E1, E2, quadrature_degree)
         self.cells = np.arange(mesh.topology.index_map(2).size_local, dtype=np.int32)
         bs = V.dofmap.index_map_bs
@@ -129,6 +130,7 @@ class ReggeMembrane:
         for bc in bcs:
             fixed[bc.dof_indices()[0]] = 1.0
         self.keep = 1.0 - fixed[self.dofs]  # (cells, dofs): 0 at Dirichlet dofs
+        self.pairs = self._basis_pairs(ufl.grad(du) * E, points)
 
     def _expression(self, expr, points):
         return compat.expression_at(expr, points)
@@ -142,7 +144,25 @@ class ReggeMembrane:
         A = (E1 * G_inv[a, c] * G_inv[b, d] + E2 * G_inv[a, b] * G_inv[c, d]) * sqrt_G
         self.moduli = self._expression(ufl.as_tensor(A, (a, b, c, d)), q)
         # tabulate: (derivatives, points, basis functions, value size) -> (points, 4, basis)
-        self.basis = self.element.tabulate(0, q)[0].transpose(0, 2, 1)
+        basis = self.element.tabulate(0, q)[0].transpose(0, 2, 1)
+        # M_T = A_T : P with P[q, ab, i, j] = w_q basis[q, a, i] basis[q, b, j]: one product
+        # of the cells' moduli at the points with a fixed matrix
+        n = basis.shape[-1]
+        self._mass_basis = np.einsum("q,qai,qbj->qabij", self.weights, basis, basis).reshape(
+            -1, n * n
+        )
+
+    def _basis_pairs(self, dbasis, points) -> np.ndarray:
+        """P[ijq, a, b] = Σ_k ∂_i e_a,k ∂_j e_b,k at the interpolation points: the product of
+        the displacement basis' changes of the cell basis in the geometric term. ∂e_a =
+        ∇φ_a E = ∂φ_a/∂ξ is the reference derivative of φ_a, the same on every cell and at
+        every state, so P is evaluated once (and checked to be the same on every cell)."""
+        de = self._at_points(self._expression(dbasis, points), (3, 2), dofs=True)
+        if de.shape[0] and not np.allclose(de, de[:1], rtol=0.0, atol=1e-12 * np.abs(de).max()):
+            raise RuntimeError("the reference derivatives of the basis differ between cells")
+        de = de[0] if de.shape[0] else np.zeros(de.shape[1:])
+        ndofs = de.shape[-1]
+        return np.einsum("kiqa,kjqb->ijqab", de, de).reshape(-1, ndofs, ndofs)
 
     # cell arrays ------------------------------------------------------------------------
     def _at_points(self, expression, value_shape, dofs=False):
@@ -158,10 +178,9 @@ class ReggeMembrane:
 
     def mass(self) -> np.ndarray:
         """M_T for every owned cell, (cells, nR, nR)."""
-        A = self.moduli.eval(self.mesh, self.cells).reshape(self.cells.size, -1, 4, 4)
-        return np.einsum(
-            "q,qai,cqab,qbj->cij", self.weights, self.basis, A, self.basis, optimize=True
-        )
+        A = self.moduli.eval(self.mesh, self.cells).reshape(self.cells.size, -1)
+        n = self.element.dim
+        return (A @ self._mass_basis).reshape(-1, n, n)
 
     def coefficients(self):
         """e_T = I ε̂(points) for every owned cell, (cells, nR)."""
@@ -177,14 +196,14 @@ class ReggeMembrane:
         """B_T = I ∂ε̂/∂u, (cells, nR, dofs)."""
         n, ndofs = self.dofs.shape
         values = self._at_points(self.dstrain, (4,), dofs=True).reshape(n, -1, ndofs)
-        return np.einsum("ik,ckd->cid", self.element.interpolation_matrix, values)
+        return np.matmul(self.element.interpolation_matrix, values)
 
     # contributions to the solver's vector and matrix -------------------------------------
     def add_residual(self, local: np.ndarray) -> None:
         """Add r_T into ``local`` (the owned and ghost entries of the residual, before the
         reverse scatter)."""
-        stress = np.einsum("cij,cj->ci", self.mass(), self.coefficients())
-        r = np.einsum("cid,ci->cd", self._derivative(), stress)
+        stress = np.matmul(self.mass(), self.coefficients()[:, :, None])
+        r = np.matmul(self._derivative().transpose(0, 2, 1), stress)[:, :, 0]
         np.add.at(local, self.dofs.ravel(), r.ravel())
 
     def begin_solve(self) -> None:
@@ -227,13 +246,12 @@ class ReggeMembrane:
     def add_jacobian(self, A: PETSc.Mat) -> None:
         """Add K_T into ``A`` (after the assembler; Dirichlet rows and columns untouched)."""
         M, e, B = self.mass(), self.coefficients(), self._derivative()
-        K = np.einsum("cid,cij,cjf->cdf", B, M, B, optimize=True)
-        stress = np.einsum("cij,cj->ci", M, self._mixed_coefficients(e, B))
-        n = self.dofs.shape[0]
+        K = np.matmul(B.transpose(0, 2, 1), np.matmul(M, B))
+        stress = np.matmul(M, self._mixed_coefficients(e, B)[:, :, None])[:, :, 0]
+        n, ndofs = self.dofs.shape
         dual = (stress @ self.element.interpolation_matrix).reshape(n, 2, 2, self.npts)
         dual = (dual + dual.transpose(0, 2, 1, 3)) / 2
-        de = self._at_points(self.dbasis, (3, 2), dofs=True)  # (cells, 3, 2, points, dofs)
-        K += np.einsum("cijq,ckiqa,ckjqb->cab", dual, de, de, optimize=True)
+        K += (dual.reshape(n, -1) @ self.pairs.reshape(-1, ndofs * ndofs)).reshape(K.shape)
         K *= self.keep[:, :, None] * self.keep[:, None, :]
         A.assemblyBegin(PETSc.Mat.AssemblyType.FLUSH)
         A.assemblyEnd(PETSc.Mat.AssemblyType.FLUSH)
