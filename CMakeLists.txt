@@ -100,18 +100,17 @@ add_test(NAME validate-plain
 
 # the Hookean cases (with the active torque of active-hinge, the arc-length path of
 # snap-arch, the buckling spectrum of stability-buckling and the normal torque H1 of
-# normal-torque's two strips) again with the HHJ bending method (hhj_shell). Left out, because HHJ
-# fails them (README): pinched-cylinder (1.37 % at 16 x 16 P3 against its 1 %: HHJ converges
-# from above under point loads) and thin-ring (at R/t = 10 the covariant bending measure is
-# 2.5e-3 from the ring formula, over the case's 1e-3; 3.2e-5 from 100 on);
-# flat-elastic-dispersion HHJ cannot pose (a flow, C0-IP only). slit-annular at
-# its full 16 x 100 is in since the mixed Newton iteration (standard Newton diverged in its
-# first load step)
+# normal-torque's two strips) again with the HHJ bending method (hhj_shell): every case HHJ
+# can pose. pinched-cylinder runs on 24 x 24 by HHJ (it converges from above under point
+# loads: 1.37 % at C0-IP's 16 x 16), thin-ring with the mixed bending measure (the covariant
+# one is 2.5e-3 from the ring formula at R/t = 10). Left out: flat-elastic-dispersion, a flow
+# (C0-IP only). slit-annular at its full 16 x 100 is in since the mixed Newton iteration
+# (standard Newton diverged in its first load step)
 add_test(NAME validate-hhj
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
                  --bending hhj
                  rollup-moment active-hinge end-shear slit-annular scordelis-lo pinched-hemisphere
-                 snap-arch stability-buckling normal-torque
+                 pinched-cylinder thin-ring snap-arch stability-buckling normal-torque
                  --json ${CMAKE_BINARY_DIR}/validation-hhj.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 

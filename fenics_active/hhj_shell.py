@@ -102,7 +102,7 @@ import numpy as np
 import ufl
 from petsc4py import PETSc
 
-from fenics_active import fields, meshes, solvers
+from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density
 from fenics_active.geometry import angle_between, boundary_edge_tangent, edge_angle
 from fenics_active.hhj import measures
@@ -147,8 +147,11 @@ class HHJShell:
         self._check(surface, degree, membrane, loads)
         self.mesh, self.surface, self.degree = surface.mesh, surface, degree
         self.boundary, self.loads = list(boundary), list(loads)
-        F1, F2 = self.moduli["F1"], self.moduli["F2"]
-        self.D = F1 + F2  # the scale of σ (Koiter: E t³/(12(1 − ν²)))
+        # the moduli as Constants, so that problems that differ only in them (a thickness
+        # sweep) share their compiled forms; D = F1 + F2 is the scale of σ (Koiter:
+        # E t³/(12(1 − ν²)))
+        self._k = {k: dolfinx.fem.Constant(surface.mesh, v) for k, v in self.moduli.items()}
+        self.D = self._k["F1"] + self._k["F2"]
         self.quadrature_degree = quadrature_degree or 2 * degree
         cell = self.mesh.basix_cell()
         elements = [
@@ -166,7 +169,7 @@ class HHJShell:
             "mixed" if self.other_stresses.moment is not None else "covariant"
         )
         self.bcs = self._displacement_bcs() + self._moment_bcs()
-        E1, E2 = self.moduli["E1"], self.moduli["E2"]
+        E1, E2 = self._k["E1"], self._k["E2"]
         self.operators = []
         if membrane == "regge":
             self.operators.append(
@@ -176,15 +179,16 @@ class HHJShell:
                 )
             )  # fmt: skip
         self.residual = ufl.derivative(self._lagrangian(membrane == "plain"), self.w)
-        for extra in (self._active_moment_residual(), self._other_work()):
-            if extra is not None:
-                self.residual += extra
+        extras = [e for e in (self._active_moment_residual(), self._other_work()) if e is not None]
+        for extra in extras:
+            self.residual += extra
         v = self.displacement_of(ufl.TestFunction(self.W))
         self.constraints = [c.bind(self.state, self._measures().dx) for c in constraints]
         for c in self.constraints:
             self.residual += c.work(self.state, v)
         self._points = self._point_dofs()
-        self._options = dict(options or {})
+        options = {**self._factorisation(symmetric=not extras), **(options or {})}
+        self._options = options
         args = (self.bcs, prefix, options, self._nodal, self.operators)
         if self.constraints:
             self.solver = solvers.ConstrainedNewtonSolver(
@@ -192,6 +196,15 @@ class HHJShell:
             )
         else:
             self.solver = solvers.NewtonSolver(self.residual, self.w, *args)
+
+    @staticmethod
+    def _factorisation(symmetric):
+        """MUMPS' symmetric indefinite LDLᵀ where the Jacobian is symmetric: the derivative
+        of the Lagrangian alone (Hookean law, dead loads, LineMoment's σ values, a volume
+        constraint's bordered system; the mixed Newton Jacobian of the Regge membrane is
+        symmetric too). It factorises in 0.6–0.85 of LU's time (P3 pinched cylinder, P2
+        roll-up). Other laws' tensions and the active moments are not assumed symmetric."""
+        return {"pc_type": "cholesky"} if symmetric else {}
 
     @staticmethod
     def _split(laws):
@@ -252,7 +265,7 @@ class HHJShell:
     def _lagrangian(self, plain_membrane):
         m = self._measures()
         sigma = self.D * ufl.split(self.w)[1]
-        E1, E2 = self.moduli["E1"], self.moduli["E2"]
+        E1, E2 = self._k["E1"], self._k["E2"]
         Pi = self._coupling(sigma, m) - ufl.inner(self._compliance(sigma), sigma) / 2 * m.dx
         if plain_membrane:
             eps, G_inv = self.state.strain, self.state.rest.g_inv
@@ -379,7 +392,7 @@ class HHJShell:
 
     def _compliance(self, sigma):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""
-        F1, F2 = self.moduli["F1"], self.moduli["F2"]
+        F1, F2 = self._k["F1"], self._k["F2"]
         P = ufl.Identity(3) - ufl.outer(self.N, self.N)
         return (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
 
@@ -406,21 +419,20 @@ class HHJShell:
 
         bcs = [dolfinx.fem.dirichletbc(dolfinx.fem.Function(Sc), on(free), S)]
         self._moment_values, self._moment_load_bcs = [], []
+        D = self.moduli["F1"] + self.moduli["F2"]
+        P = ufl.Identity(3) - ufl.outer(self.N, self.N)
         for load, edges in zip(moments, loaded, strict=True):
             value = dolfinx.fem.Function(Sc)
-            self._moment_values.append((value, float(load.moment) / self.D))
+            scale = dolfinx.fem.Constant(self.mesh, 0.0)  # λ M/D, set by `_set_moments`
+            expr = compat.expression(scale * P, value)  # compiled once, not per load step
+            self._moment_values.append((value, float(load.moment) / D, scale, expr))
             self._moment_load_bcs.append(dolfinx.fem.dirichletbc(value, on(edges), S))
         return bcs + self._moment_load_bcs
 
     def _set_moments(self, lam):
         """s = λ M/D P on the moment edges' dofs: its σ_μμ is λ M on every edge."""
-        if not self._moment_values:
-            return
-        N = self.N
-        P = ufl.Identity(3) - ufl.outer(N, N)
-        for value, ratio in self._moment_values:
-            points = value.function_space.element.interpolation_points()
-            expr = dolfinx.fem.Expression(lam * ratio * P, points)
+        for value, ratio, scale, expr in self._moment_values:
+            scale.value = lam * ratio
             value.interpolate(expr)
 
     # point forces ---------------------------------------------------------------------------

@@ -254,3 +254,24 @@ def test_hhj_refuses_what_it_cannot_do(laws, keywords, message):
 def test_unknown_bending_method_is_refused():
     with pytest.raises(ValueError, match="bending must be"):
         shell(sector(order=1), [HookeanShell.koiter(E, NU, T)], bending="dkt")
+
+
+def test_problems_differing_in_moduli_share_forms_and_symmetric_ones_take_ldlt():
+    """The moduli are Constants: two thicknesses give one residual signature (a thickness
+    sweep compiles once). The Hookean shell alone has a symmetric Jacobian, deformed too,
+    and is factorised by LDLᵀ (`HHJShell._factorisation`); with an active moment it is not
+    assumed symmetric."""
+    thin, thick = (
+        HHJShell(sector(), [HookeanShell.koiter(E, NU, t)], boundary=[Clamped(1)])
+        for t in (T, 4 * T)
+    )
+    assert thin.residual.signature() == thick.residual.signature()
+    assert thin._options["pc_type"] == "cholesky"
+    _deform(thin)
+    J = thin.solver.A
+    thin.solver._assemble_jacobian(J)
+    asymmetry = J.copy()
+    asymmetry.axpy(-1.0, J.copy().transpose())
+    assert asymmetry.norm() <= 1e-12 * J.norm()
+    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(0.5, zeta_c=1.0)]
+    assert "pc_type" not in HHJShell(sector(), laws, [Clamped(1)])._options

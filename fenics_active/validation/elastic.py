@@ -12,7 +12,7 @@ from fenics_active import solvers
 from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce
-from fenics_active.problem import shell
+from fenics_active.problem import defaults, shell
 from fenics_active.validation import RunStats, record, register
 from geometries import flat
 from geometries.curved import cylinder_sector, slit_annulus, sphere_zone
@@ -435,16 +435,22 @@ def thin_ring(level: str):
     curvature C_i^j, the ring theory of the reference by C_ij; the two differ by a
     membrane-strain term of relative size ~π t²/(24 R²), 1.3e-3 here, which is the 8e-4 left
     at R/t = 10 on every mesh and degree. Coarse: P2 with the Regge membrane on 16 cells
-    (3.9e-3 at every R/t; h²)."""
+    (3.9e-3 at every R/t; h²).
+
+    With ``--bending hhj`` the HHJ shell measures bending as C0-IP's Koiter law does, by the
+    mixed curvature (``measure="mixed"``): −8.3e-4 at R/t = 10 and ≤ 6.7e-6 from 100 on,
+    both runs (2.5e-3 at R/t = 10 with its covariant C_ij − C⁰_ij, which pairs with the
+    moment differently: `hhj_shell`)."""
     if level == "full":
         runs, tol = [(3, 8, "regge"), (4, 8, "plain")], 1e-3
     else:
         runs, tol = [(2, 16, "regge")], 5e-3
+    method = {"measure": "mixed"} if defaults()["bending"] == "hhj" else {}
     out = []
     for degree, n, membrane in runs:
         for slenderness in (10, 100, 1000, 10000):
             stats = RunStats()
-            w, exact, report = pinched_ring(slenderness, n, degree, membrane=membrane)
+            w, exact, report = pinched_ring(slenderness, n, degree, membrane=membrane, **method)
             stats.dofs, stats.iterations = report.dofs, report.iterations
             stats.stop()
             quantity = f"crown w, R/t = {slenderness:g} (P{degree} {membrane})"
@@ -501,8 +507,13 @@ def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
 @register("pinched-cylinder")
 def pinched_cylinder(level: str):
     """The pinched cylinder of issue 9 (R/t = 100), P3 C0-IP: 0.59 % on 16 × 16 cells per
-    octant, 0.09 % on 24 × 24 (P2 locks on this case: benchmarks/locking.py)."""
+    octant, 0.09 % on 24 × 24 (P2 locks on this case: benchmarks/locking.py). The HHJ shell
+    (``--bending hhj``) converges to the point load's deflection from above and more slowly
+    (P3: +2.8 %, +1.37 %, +0.71 % on 8², 16², 24²: benchmarks/results/locking.csv), so it is
+    run on 24 × 24 (31,683 unknowns against C0-IP's 7,203 on 16 × 16)."""
     n, tol = (16, 1e-2) if level == "full" else (12, 3e-2)
+    if level == "full" and defaults()["bending"] == "hhj":
+        n = 24
     w, stats = pinched_cylinder_deflection(n)
     ref = PINCHED_CYLINDER["w"]
     return [record("pinched-cylinder", "radial deflection under the load (P3)", w, ref, tol, stats)]
