@@ -255,6 +255,5 @@ class ReggeMembrane:
         K *= self.keep[:, :, None] * self.keep[:, None, :]
         A.assemblyBegin(PETSc.Mat.AssemblyType.FLUSH)
         A.assemblyEnd(PETSc.Mat.AssemblyType.FLUSH)
-        add = PETSc.InsertMode.ADD_VALUES
-        for blocks, values in zip(self.blocks, K, strict=True):
-            A.setValuesBlockedLocal(blocks, blocks, values, addv=add)
+        blocks = np.ascontiguousarray(self.blocks, dtype=PETSc.IntType)
+        A.setValuesBlockedLocalRCV(blocks, blocks, K, addv=PETSc.InsertMode.ADD_VALUES)
