@@ -62,6 +62,24 @@ foreach(ranks "2;2" "2;1" "1;2")
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endforeach()
 
+# the same demo by the HHJ shell (`--bending hhj`), whole and killed and restarted: its
+# checkpoint holds u by node and a restart recovers σ from it (measured: fold angle 2.3e-14
+# from the uninterrupted run on 2 -> 1 ranks)
+add_test(NAME demo-apical_constriction_sheet-hhj
+         COMMAND ${MPIEXEC} -n 2 ${PYTHON} demos/apical_constriction_sheet.py --quick
+                 --bending hhj --out ${CMAKE_BINARY_DIR}/demo-output/apical_constriction_sheet_hhj
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+foreach(ranks "2;1" "1;2")
+  list(GET ranks 0 before)
+  list(GET ranks 1 after)
+  add_test(NAME demo-restart-hhj-${before}-${after}
+           COMMAND ${PYTHON} scripts/kill_restart.py demos/apical_constriction_sheet.py
+                   --before ${before} --after ${after} --key torque --column fold_angle
+                   --rtol 1e-12 --mpiexec ${MPIEXEC} --out ${CMAKE_BINARY_DIR}/demo-restart
+                   --bending hhj
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()
+
 # a flow (the self-organised ring: ALE, a transported regulator, its volume held) killed two
 # steps past its checkpoint, restarted on the same and on another number of ranks: the rows
 # written after the checkpoint must come back once, the series must hold each time once

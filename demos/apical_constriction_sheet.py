@@ -17,11 +17,14 @@
 # $\zeta\Delta\mu\,g^{ij}$ (`--tension`), which shortens the band; in plane strain it does not
 # change the fold angle of the inextensible limit, and the run shows by how much it does here.
 #
-# Run: `mpirun -n 2 python demos/apical_constriction_sheet.py [--quick] [--tension 0.5]`.
-# Output in `output/apical_constriction_sheet/`: XDMF series, CSV (fold angle against
-# activity, with the exact hinge), PNG of the final fold coloured by Δμ. The state is
-# checkpointed at every target; `--restart` continues a killed run there, on any number of
-# ranks.
+# Run: `mpirun -n 2 python demos/apical_constriction_sheet.py [--quick] [--tension 0.5]
+# [--bending hhj]`. Output in `output/apical_constriction_sheet/`: XDMF series, CSV (fold
+# angle against activity, with the exact hinge), PNG of the final fold coloured by Δμ. The
+# state is checkpointed at every target; `--restart` continues a killed run there, on any
+# number of ranks. `--bending` chooses the bending discretisation: `c0ip` (default, P3 C0
+# interior penalty with the Regge membrane) or `hhj` (P2 displacements with the moment in
+# the Hellan–Herrmann–Johnson space, `fenics_active.hhj_shell`: no penalty; its checkpoint
+# holds u and a restart recovers the moment from it).
 
 # %%
 import argparse
@@ -35,12 +38,13 @@ from fenics_active import io, plotting, solvers
 from fenics_active.boundary import Clamped, Symmetry
 from fenics_active.laws import ActiveSurface, HookeanShell
 from fenics_active.patterns import Activity, Band
-from fenics_active.problem import ShellProblem
+from fenics_active.problem import shell
 from geometries import flat
 
 parser = argparse.ArgumentParser(description="a band of active torque folds a sheet")
 parser.add_argument("--quick", action="store_true")
 parser.add_argument("--tension", type=float, default=0.0, help="ζ/ζ_c of the band")
+parser.add_argument("--bending", choices=("c0ip", "hhj"), default="c0ip")
 parser.add_argument("--out", default="output/apical_constriction_sheet")
 parser.add_argument(
     "--restart", action="store_true", help="continue a killed run from its last checkpoint"
@@ -66,8 +70,8 @@ activity = Activity(Band((1, 0, 0), w / 2, center=a + w / 2), amplitude=0.0)
 active = {"zeta_c": 1.0} if not args.tension else {"zeta_c": 1.0, "zeta": args.tension}
 laws = [HookeanShell.koiter(E, nu, t), ActiveSurface(activity, **active)]
 boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
-problem = ShellProblem(surface, laws, boundary=boundary, prefix="sheet_")
-say(f"{problem.solver.dofs} dofs on {comm.size} rank(s)")
+problem = shell(surface, laws, boundary=boundary, prefix="sheet_", bending=args.bending)
+say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), bending {args.bending}")
 
 # %% [markdown]
 # ## Ramp the activity and measure the fold

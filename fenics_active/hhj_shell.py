@@ -142,6 +142,7 @@ class HHJShell:
         if measure not in (None, "covariant", "mixed"):
             raise ValueError(f"bending='hhj': measure 'covariant' or 'mixed', not {measure!r}")
         hookean, self.active = self._split(laws)
+        self._hookean = hookean
         self.moduli, torque = self._moduli(hookean)
         self.active += [torque] if torque is not None else []
         self._check(surface, degree, membrane, loads)
@@ -168,7 +169,9 @@ class HHJShell:
         self.measure = measure or (
             "mixed" if self.other_stresses.moment is not None else "covariant"
         )
-        self.bcs = self._displacement_bcs() + self._moment_bcs()
+        self._sigma_bcs = self._moment_bcs()
+        self.bcs = self._displacement_bcs() + self._sigma_bcs
+        self._held = None  # every displacement dof at its value (`recover_moment`)
         E1, E2 = self._k["E1"], self._k["E2"]
         self.operators = []
         if membrane == "regge":
@@ -499,11 +502,64 @@ class HHJShell:
         )
         return solvers.ArcLength(solver, control or solvers.ArcLengthControl(), log=log)
 
-    def continuation(self, set_parameter=None, control=None, log=None) -> solvers.Continuation:
-        """The load factor (or ``set_parameter``) walked with `solvers.Continuation`."""
-        control = control or solvers.StepControl()
-        update = set_parameter or self.set_load_factor
-        return solvers.Continuation(self.solver, update, control=control, log=log)
+    def continuation(
+        self, set_parameter=None, control=None, log=None, checkpoint=None
+    ) -> solvers.Continuation:
+        """The load factor (or ``set_parameter``) walked with `solvers.Continuation`; with
+        ``checkpoint`` (a path) it writes u there by node at every target and
+        ``run(..., restart=True)`` continues from it on any number of ranks, σ recovered
+        from u (`recover_moment`)."""
+        return solvers.Continuation(
+            self.solver,
+            set_parameter or self.set_load_factor,
+            control=control or solvers.StepControl(),
+            log=log,
+            checkpoint=checkpoint,
+            nodes=_Nodes(self),
+        )
+
+    def recover_moment(self) -> None:
+        """σ of the present u, in place. The σ rows of the residual are linear in σ at fixed
+        u (b(ŝ, u) − ∫ ŝ : 𝒞⁻¹σ dS, plus the active moment's term, which does not contain
+        σ), so one Newton step with every displacement dof held at its value solves them
+        exactly: one assembly of the compiled Jacobian (no new form) and one LU. The u rows
+        are not touched. A checkpoint stores u by node only: σ's dofs are moments on edges
+        and cells, which no node names (`checkpoint`); a restart rebuilds σ so, at the
+        parameter it was written at (tests/test_hhj_shell.py: the converged σ to 1e-10)."""
+        if self._held is None:
+            _, dofs = self.W.sub(0).collapse()
+            self._held = dolfinx.fem.dirichletbc(self.w, np.asarray(dofs, dtype=np.int32))
+        bcs = [self._held, *self._sigma_bcs]
+        J, F = self.solver.J, self.solver.F
+        A = compat.create_matrix(J)
+        compat.assemble_matrix(A, J, bcs)
+        A.assemble()
+        b = compat.create_vector(F)
+        with b.localForm() as local:
+            local.set(0.0)
+        compat.assemble_vector(b, F)
+        x = compat.petsc_vec(self.w)
+        compat.apply_lifting(b, [J], [bcs], x0=[x], alpha=-1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(b, bcs, x, -1.0)
+        ksp = PETSc.KSP().create(self.mesh.comm)
+        ksp.setOperators(A)
+        ksp.setType("preonly")
+        ksp.getPC().setType("lu")
+        ksp.getPC().setFactorSolverType("mumps")
+        dw = b.duplicate()
+        ksp.solve(b, dw)
+        x.axpy(-1.0, dw)
+        self.w.x.scatter_forward()
+        for obj in (ksp, A, b, dw):
+            obj.destroy()
+
+    def position(self) -> dolfinx.fem.Function:
+        """The deformed position x = X + u as a Function of the displacement space."""
+        x = dolfinx.fem.Function(self.V, name="position")
+        x.interpolate(lambda p: p)
+        x.x.array[:] += self.u.x.array
+        return x
 
     @property
     def u(self) -> dolfinx.fem.Function:
@@ -524,6 +580,23 @@ class HHJShell:
         return ufl.split(w)[0]
 
     @property
+    def output_stresses(self) -> Stresses:
+        """t̄ and m̄ of the present state in the paper's form (2 × 2 in the cell basis, as
+        `problem.ShellProblem.output_stresses`), for output (`io.ShellOutput`). t̄: every law's
+        tension at the displacement's own strain; the solver's Hookean membrane works with
+        its Regge interpolation (`regge`), which differs from it by the interpolation
+        error. m̄: from σ, m̄^i_j = Σ^{ik} G_kj / J with Σ^{ij} = E^i·σ·E^j on the reference
+        dual basis (G → g with the covariant measure), the inverse of `_active_moment`'s
+        map, so the whole moment, elastic and active."""
+        tension = combine([self._hookean, *self.active], self.state).tension
+        rest = self.state.rest
+        dual = rest.dual_basis()
+        sigma = self.D * ufl.split(self.w)[1]
+        metric = self.state.cur if self.measure == "covariant" else rest
+        moment = dual.T * sigma * dual * metric.g / self.state.area_ratio
+        return Stresses(tension=tension, moment=moment)
+
+    @property
     def measures(self):
         """The measures of the forms (`hhj.measures`: dx, ds, dS, reference_normal)."""
         return self._measures()
@@ -531,3 +604,26 @@ class HHJShell:
     def evaluate(self, point) -> np.ndarray:
         """u at the point of the surface nearest to ``point`` (every rank gets it)."""
         return fields.evaluate(self.u, point)
+
+
+class _Nodes:
+    """`solvers.ByNode` for the HHJ shell: u by node in its own space V; σ recovered from
+    it (`HHJShell.recover_moment`)."""
+
+    def __init__(self, shell: HHJShell):
+        self.shell = shell
+        self._w = dolfinx.fem.Function(shell.W)
+
+    def key(self) -> dolfinx.fem.Function:
+        key = dolfinx.fem.Function(self.shell.V)
+        key.interpolate(lambda x: x)
+        return key
+
+    def to_nodes(self, unknowns, target) -> None:
+        self._w.x.array[:] = unknowns
+        target.interpolate(self._w.sub(0))
+
+    def from_nodes(self, nodal) -> np.ndarray:
+        self.shell.set_displacement(nodal)
+        self.shell.recover_moment()
+        return self.shell.w.x.array.copy()

@@ -10,10 +10,15 @@ import csv
 import json
 import os
 import pathlib
+from typing import TYPE_CHECKING, Protocol
 
 import dolfinx
 import numpy as np
 from mpi4py import MPI
+
+if TYPE_CHECKING:
+    from fenics_active.kinematics import ShellState
+    from fenics_active.laws.base import Stresses
 
 
 class OutputError(OSError):
@@ -88,15 +93,33 @@ class XDMFSeries:
         self.close()
 
 
+class Shell(Protocol):
+    """What `ShellOutput` reads of a quasi-static problem (`problem.ShellProblem`,
+    `hhj_shell.HHJShell`)."""
+
+    mesh: dolfinx.mesh.Mesh
+    state: ShellState  # its ``cur`` geometry: the mean curvature
+
+    @property
+    def u(self) -> dolfinx.fem.Function: ...  # the displacement, a Lagrange Function
+
+    @property
+    def output_stresses(self) -> Stresses: ...  # every law's t̄^{ij}, m̄^i_j, cell basis
+
+    @property
+    def measures(self): ...  # its ``dx``: the rule of the problem's forms
+
+
 class ShellOutput:
-    """XDMF time series of a `problem.ShellProblem`: displacement, mean curvature and the
-    Cartesian tensors of t̄ (e_i t̄^{ij} e_j) and m̄ (e_i m̄^i_j e^j), plus Δμ when given.
+    """XDMF time series of a quasi-static shell (`Shell`: `problem.ShellProblem` or
+    `hhj_shell.HHJShell`): displacement, mean curvature and the Cartesian tensors of t̄
+    (e_i t̄^{ij} e_j) and m̄ (e_i m̄^i_j e^j), plus Δμ when given.
 
     Fields live in the Lagrange space of the mesh's geometric degree (what XDMF stores):
     the displacement is interpolated, the cell-wise quantities are L2-projected.
     """
 
-    def __init__(self, problem, filename, delta_mu=None, append=False):
+    def __init__(self, problem: Shell, filename, delta_mu=None, append=False):
         from fenics_active import fields as fl
 
         mesh, cur = problem.mesh, problem.state.cur
@@ -104,7 +127,7 @@ class ShellOutput:
         self.vector = fl.output_space(mesh, (3,))
         self.scalar = fl.output_space(mesh)
         self.tensor = fl.output_space(mesh, (3, 3))
-        st = problem.stresses
+        st = problem.output_stresses
         self.expressions = {"mean_curvature": (cur.mean_curvature, self.scalar)}
         if st.tension is not None:
             self.expressions["tension"] = (cur.e * st.tension * cur.e.T, self.tensor)

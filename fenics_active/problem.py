@@ -222,6 +222,7 @@ class ShellProblem:
                 surface.facets(condition.tag)
         for load in loads:
             check_load(load, surface)
+        given = laws
         laws, membrane_moduli = _membrane_split(laws, membrane, membrane_quadrature_degree)
         self.surface, self.mesh, self.laws = surface, mesh, laws
         self.boundary, self.loads = list(boundary), list(loads)
@@ -251,6 +252,12 @@ class ShellProblem:
             N,
         )
         self.stresses = combine(self.laws, self.state)
+        # for output: every law's t̄ and m̄, the membrane handed to `regge` included (at the
+        # displacement's own strain, which its Regge interpolation differs from by the
+        # interpolation error); before stop 29 the written tension left that membrane out
+        self.output_stresses = (
+            self.stresses if membrane_moduli is None else combine(given, self.state)
+        )
         self.residual = self._residual(N, md)
         self.constraints = [c.bind(self.state, self.measures.dx) for c in constraints]
         for c in self.constraints:

@@ -11,6 +11,8 @@ alone (CTest `demo-restart-*`).
    checkpoint);
 3. it is restarted (``--restart``) on ``--after`` ranks and runs to the end.
 
+Options this script does not know (e.g. ``--bending hhj``) go to every run of the demo.
+
 Passes if the restarted run's CSV has the reference's rows and its ``--column`` agrees to
 ``--rtol``, and if the XDMF series it continued is complete: one time per CSV row (plus the
 start, where the demo writes one) and every dataset it names present in the HDF5 file.
@@ -66,13 +68,14 @@ def main():
     )
     parser.add_argument("--out", required=True)
     parser.add_argument("--mpiexec", default=os.environ.get("MPIEXEC", "mpirun"))
-    args = parser.parse_args()
+    args, passed = parser.parse_known_args()  # the rest goes to every run of the demo
     name = pathlib.Path(args.demo).stem
-    out = pathlib.Path(args.out) / f"{name}-{args.before}-{args.after}"
+    tag = "".join(f"-{a.lstrip('-')}" for a in passed)
+    out = pathlib.Path(args.out) / f"{name}{tag}-{args.before}-{args.after}"
     shutil.rmtree(out, ignore_errors=True)
 
     def demo(ranks, folder, *extra):
-        cmd = [args.mpiexec, "-n", str(ranks), sys.executable, args.demo, "--quick"]
+        cmd = [args.mpiexec, "-n", str(ranks), sys.executable, args.demo, "--quick", *passed]
         return [*cmd, "--out", str(out / folder), *extra]
 
     if run(demo(args.before, "straight")).wait() != 0:

@@ -10,6 +10,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 from test_variations import _jacobian_check
 
+from fenics_active import solvers
 from fenics_active.boundary import Clamped, SimplySupported, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
@@ -194,6 +195,19 @@ def test_a_sphere_holding_its_volume_balances_a_uniform_active_moment(bending, k
     assert np.abs(problem.u.x.array).max() < 2 * M / (E * T)
 
 
+def _band_plate(comm=MPI.COMM_WORLD):
+    """E2's plate in plane strain: (shell, the band's torque, a Constant, and F1 + F2)."""
+    L, t, nu = 10.0, 0.1, 0.3
+    F = 1.0e4 * t**3 / (12 * (1 - nu**2))
+    surface = flat.rectangle(L, 1.0, 20, 1, order=1, comm=comm)
+    x = ufl.SpatialCoordinate(surface.mesh)
+    band = ufl.conditional(ufl.And(ufl.ge(x[0], 4.0 - 1e-9), ufl.le(x[0], 6.0 + 1e-9)), 1, 0)
+    torque = dolfinx.fem.Constant(surface.mesh, 0.0)
+    laws = [HookeanShell.koiter(1.0e4, nu, t), ActiveSurface(torque * band, zeta_c=1.0)]
+    boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
+    return HHJShell(surface, laws, boundary), torque, F
+
+
 def test_active_band_folds_a_plate_by_the_exact_angle():
     """E2 in plane strain (symmetry edges along the strip): a band of active torque folds the
     plate by θ = w ζ_c Δμ/(F1 + F2) and the rest stays flat. Measured on 20 × 1 P2 cells:
@@ -201,15 +215,7 @@ def test_active_band_folds_a_plate_by_the_exact_angle():
     taken about the reference tangent (before stop 26) θ was 9.4 % too large (ν = 0.3) and
     the part next to the clamp bent (u_z = 0.09 at x = 3): the angle shrank by the cosine of
     the edge's own rotation."""
-    L, t, nu = 10.0, 0.1, 0.3
-    F = 1.0e4 * t**3 / (12 * (1 - nu**2))
-    surface = flat.rectangle(L, 1.0, 20, 1, order=1)
-    x = ufl.SpatialCoordinate(surface.mesh)
-    band = ufl.conditional(ufl.And(ufl.ge(x[0], 4.0 - 1e-9), ufl.le(x[0], 6.0 + 1e-9)), 1, 0)
-    torque = dolfinx.fem.Constant(surface.mesh, 0.0)
-    laws = [HookeanShell.koiter(1.0e4, nu, t), ActiveSurface(torque * band, zeta_c=1.0)]
-    boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
-    shell = HHJShell(surface, laws, boundary)
+    shell, torque, F = _band_plate()
     for lam in (0.25, 0.5, 0.75, 1.0):
         torque.value = lam * 0.5 * F
         assert shell.solve().converged
@@ -217,6 +223,43 @@ def test_active_band_folds_a_plate_by_the_exact_angle():
     x0, x1 = p0 + shell.evaluate(p0), p1 + shell.evaluate(p1)
     assert abs(np.arctan2(x1[2] - x0[2], x1[0] - x0[0]) - 1.0) < 1e-3
     assert np.abs(shell.evaluate((3.0, 0.5, 0.0))).max() < 1e-5
+
+
+def test_a_continuation_restarts_from_u_alone_with_the_moment_recovered(comm, tmp_path_factory):
+    """The checkpoint holds u by node; a restart rebuilds σ from it (`recover_moment`) for
+    the present state and for the predictor's previous one, skips the targets done and ends
+    where the uninterrupted run ends. Also: σ recovered from the converged u is the
+    converged σ (the σ rows are linear in σ at fixed u)."""
+    folder = comm.bcast(str(tmp_path_factory.mktemp("hhj_ckpt")) if comm.rank == 0 else None)
+    targets = [0.25, 0.5, 0.75, 1.0]
+
+    def plate(path):
+        shell, torque, F = _band_plate(comm)
+        set_torque = lambda s: setattr(torque, "value", s * 0.5 * F)  # noqa: E731
+        control = solvers.StepControl(initial=0.25, maximum=0.25)
+        return shell, shell.continuation(set_torque, control, checkpoint=path)
+
+    straight, cont = plate(None)
+    cont.run(targets)
+    _, cont = plate(f"{folder}/plate")
+    cont.run(targets[:2])  # "killed" after the second target
+    resumed, cont = plate(f"{folder}/plate")
+    seen = []
+    cont.run(targets, on_target=lambda s, _: seen.append(s), restart=True)
+    assert seen == targets[2:]
+
+    def gap(a, b, part):
+        dofs = np.asarray(straight.W.sub(part).collapse()[1])
+        local = np.abs(a.x.array[dofs] - b.x.array[dofs]).max(initial=0.0)
+        scale = np.abs(b.x.array[dofs]).max(initial=0.0)
+        return comm.allreduce(local, op=MPI.MAX) / comm.allreduce(scale, op=MPI.MAX)
+
+    assert gap(resumed.w, straight.w, 0) < 1e-11
+    assert gap(resumed.w, straight.w, 1) < 1e-11
+    converged = straight.w.copy()
+    straight.w.x.array[np.asarray(straight.W.sub(1).collapse()[1])] = 0.0
+    straight.recover_moment()
+    assert gap(straight.w, converged, 1) < 1e-11
 
 
 def test_arclength_refuses_line_moments():
@@ -275,3 +318,36 @@ def test_problems_differing_in_moduli_share_forms_and_symmetric_ones_take_ldlt()
     assert asymmetry.norm() <= 1e-12 * J.norm()
     laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(0.5, zeta_c=1.0)]
     assert "pc_type" not in HHJShell(sector(), laws, [Clamped(1)])._options
+
+
+@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
+def test_output_writes_the_whole_moment_which_balances_the_end_moment(
+    bending, comm, tmp_path_factory
+):
+    """`io.ShellOutput` by either method: m̄ from σ (`HHJShell.output_stresses`) or from the
+    laws (C0-IP). A strip (ν = 0) bent by an end moment M carries m̄ = M along it and
+    nothing across (statics), so the trace of the written moment tensor is λ M everywhere;
+    measured on 12 × 2 P2 cells at a quarter of E1's moment (the strip turned through π/2):
+    within 5.7e-4 (HHJ) and 3.0e-3 (C0-IP) of λ M at five points. The written tension
+    holds the Regge membrane's (C0-IP's default hands it to `regge`; until stop 29 the
+    series had t̄ = 0 there): its largest entry on these points is 16–65, E t ε with the
+    strip's small stretch."""
+    from fenics_active import fields, io
+
+    folder = comm.bcast(str(tmp_path_factory.mktemp("out")) if comm.rank == 0 else None)
+    L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
+    M = 2 * np.pi * (E * t**3 / 12) / L
+    problem = elastic._cantilever(L, b, t, E, 12, LineMoment(flat.RIGHT, -M), bending=bending)
+    for lam in (0.125, 0.25):
+        problem.set_load_factor(lam)
+        assert problem.solve().converged
+    output = io.ShellOutput(problem, f"{folder}/strip.xdmf")
+    output.write(0.25)
+    fields_written = dict(zip(output.expressions, output.projectors, strict=True))
+    moment, tension = (fields_written[k]() for k in ("moment", "tension"))
+    largest = 0.0
+    for x in (1.5, 4.0, 6.0, 8.5, 11.0):
+        trace = np.trace(fields.evaluate(moment, (x, b / 2, 0.0)).reshape(3, 3))
+        assert abs(abs(trace) / (0.25 * M) - 1) < (1e-3 if bending == "hhj" else 5e-3)
+        largest = max(largest, np.abs(fields.evaluate(tension, (x, b / 2, 0.0))).max())
+    assert largest > 1.0

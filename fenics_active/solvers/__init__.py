@@ -30,9 +30,11 @@ from fenics_active.solvers.arclength import (
 )
 from fenics_active.solvers.bordered import BorderedNewtonSolver, ConstrainedNewtonSolver
 from fenics_active.solvers.continuation import (
+    ByNode,
     Continuation,
     ContinuationError,
     ContinuationRecord,
+    LagrangeNodes,
     StepControl,
     total_iterations,
 )
@@ -46,10 +48,12 @@ __all__ = [
     "ArcLengthControl",
     "ArcLengthSolver",
     "BorderedNewtonSolver",
+    "ByNode",
     "ConstrainedNewtonSolver",
     "Continuation",
     "ContinuationError",
     "ContinuationRecord",
+    "LagrangeNodes",
     "NewtonSolver",
     "PathPoint",
     "SolveReport",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import dolfinx
 import numpy as np
@@ -36,6 +37,42 @@ class StepControl:
 PREDICTORS = (True, False, "secant", "tangent")
 
 
+class ByNode(Protocol):
+    """How a continuation's unknowns are written by node (`checkpoint` names each node of a
+    Lagrange space by its rest position, which no partition changes)."""
+
+    def key(self) -> dolfinx.fem.Function:
+        """A Function of that Lagrange space holding its nodes' rest positions."""
+        ...
+
+    def to_nodes(self, unknowns: np.ndarray, target: dolfinx.fem.Function) -> None:
+        """Fill ``target`` (of the key's space) from a copy of the unknowns (``save``)."""
+        ...
+
+    def from_nodes(self, nodal: dolfinx.fem.Function) -> np.ndarray:
+        """The unknowns of that nodal state at the present parameter (a `save` copy)."""
+        ...
+
+
+class LagrangeNodes:
+    """`ByNode` for unknowns that are one Function of a Lagrange space (`problem.
+    ShellProblem`'s displacement): written as they are."""
+
+    def __init__(self, u: dolfinx.fem.Function):
+        self.u = u
+
+    def key(self) -> dolfinx.fem.Function:
+        key = dolfinx.fem.Function(self.u.function_space)
+        key.interpolate(lambda x: x[: key.function_space.dofmap.index_map_bs])
+        return key
+
+    def to_nodes(self, unknowns, target) -> None:
+        target.x.array[:] = unknowns
+
+    def from_nodes(self, nodal) -> np.ndarray:
+        return nodal.x.array.copy()
+
+
 @dataclass
 class ContinuationRecord:
     parameter: float
@@ -65,7 +102,10 @@ class Continuation:
     With ``checkpoint`` (a path) the state is written there at every target (`checkpoint`:
     any number of ranks may read it); ``run(..., restart=True)`` continues from it, skipping
     the targets reached (their ``on_target`` ran in the run that wrote it), with the same
-    step and predictor, so it ends where an uninterrupted run ends.
+    step and predictor, so it ends where an uninterrupted run ends. ``nodes`` (`ByNode`)
+    says how the unknowns are written by node: by default they are one Lagrange Function
+    (`LagrangeNodes`); the HHJ shell writes its displacement and recovers σ from it
+    (`hhj_shell.HHJShell.recover_moment`).
     """
 
     solver: NewtonSolver
@@ -74,7 +114,8 @@ class Continuation:
     log: callable = None
     history: list = field(default_factory=list)
     checkpoint: str | None = None
-    _ckpt: tuple | None = field(default=None, init=False, repr=False)  # key, previous u
+    nodes: ByNode | None = None
+    _ckpt: tuple | None = field(default=None, init=False, repr=False)  # key, nodal Functions
 
     def run(self, targets, start: float = 0.0, on_target=None, restart: bool = False):
         solver = self.solver
@@ -135,20 +176,20 @@ class Continuation:
 
     # --- checkpoints: u and the predictor's previous state, by node (`checkpoint`) ---------
     def _functions(self):
-        u = self.solver.u
         if self._ckpt is None:
-            key = dolfinx.fem.Function(u.function_space)
-            key.interpolate(lambda x: x[: key.function_space.dofmap.index_map_bs])
-            self._ckpt = key, dolfinx.fem.Function(u.function_space)
-        key, previous = self._ckpt
-        return key, {"u": u, "previous": previous}
+            self.nodes = self.nodes or LagrangeNodes(self.solver.u)
+            key = self.nodes.key()
+            V = key.function_space
+            self._ckpt = key, {"u": dolfinx.fem.Function(V), "previous": dolfinx.fem.Function(V)}
+        return self._ckpt
 
     def _write(self, lam, step, prev):
         key, functions = self._functions()
-        n = functions["u"].x.array.size
+        n = self.solver.u.x.array.size
         state = self.solver.save()
         before = prev[1] if prev is not None else state
-        functions["previous"].x.array[:] = before[:n]
+        self.nodes.to_nodes(state[:n], functions["u"])
+        self.nodes.to_nodes(before[:n], functions["previous"])
         numbers = {
             "parameter": lam,
             "step": step,
@@ -160,20 +201,22 @@ class Continuation:
         checkpoint.write(self.checkpoint, key, functions, numbers)
 
     def _restart(self):
+        """(parameter, step, previous state) from the checkpoint, the solver's unknowns
+        restored there; each state's unknowns are rebuilt at its own parameter."""
         if self.checkpoint is None:
             raise ValueError("restart=True needs the continuation's checkpoint path")
         key, functions = self._functions()
         numbers = checkpoint.read(self.checkpoint, key, functions)
-        u, previous = (functions[k].x.array for k in ("u", "previous"))
-        self.solver.restore(np.concatenate([u, numbers["extras"]]))
-        self.set_parameter(float(numbers["parameter"]))
-        self.solver.anchor()  # a converged state, as in the run that wrote it
         prev = None
         if bool(numbers["has_previous"]):
-            prev = (
-                float(numbers["previous_parameter"]),
-                np.concatenate([previous, numbers["previous_extras"]]),
-            )
+            lam_p = float(numbers["previous_parameter"])
+            self.set_parameter(lam_p)
+            unknowns = self.nodes.from_nodes(functions["previous"])
+            prev = (lam_p, np.concatenate([unknowns, numbers["previous_extras"]]))
+        self.set_parameter(float(numbers["parameter"]))
+        unknowns = self.nodes.from_nodes(functions["u"])
+        self.solver.restore(np.concatenate([unknowns, numbers["extras"]]))
+        self.solver.anchor()  # a converged state, as in the run that wrote it
         return float(numbers["parameter"]), float(numbers["step"]), prev
 
     def _say(self, value, report):
