@@ -69,6 +69,19 @@ add_test(NAME demo-apical_constriction_sheet-hhj
          COMMAND ${MPIEXEC} -n 2 ${PYTHON} demos/apical_constriction_sheet.py --quick
                  --bending hhj --out ${CMAKE_BINARY_DIR}/demo-output/apical_constriction_sheet_hhj
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(demo-apical_constriction_sheet-hhj PROPERTIES FIXTURES_SETUP sheet_hhj)
+# its fold at 1 rad against the exact hinge (measured 2.2e-5 on 20 x 1 P2 cells)
+add_test(NAME demo-apical_constriction_sheet-hhj-fold
+         COMMAND ${PYTHON} scripts/expect_row.py
+                 ${CMAKE_BINARY_DIR}/demo-output/apical_constriction_sheet_hhj/apical_constriction_sheet.csv
+                 "relative_error<1e-4"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(demo-apical_constriction_sheet-hhj-fold PROPERTIES FIXTURES_REQUIRED sheet_hhj)
+# the main demo by the HHJ shell (`--bending hhj`, P2, 30 µm cells to Δμ = 1)
+add_test(NAME demo-ventral_furrow-hhj
+         COMMAND ${MPIEXEC} -n 2 ${PYTHON} demos/ventral_furrow.py --quick --bending hhj
+                 --out ${CMAKE_BINARY_DIR}/demo-output/ventral_furrow_hhj
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 foreach(ranks "2;1" "1;2")
   list(GET ranks 0 before)
   list(GET ranks 1 after)

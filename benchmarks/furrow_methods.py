@@ -1,9 +1,9 @@
 """The ventral furrow's scene by both bending methods, in one window: the invagination depth
 against activity, and what each run costs.
 
-The scene is that of `demos/ventral_furrow.py` (the ellipsoid 250 × 90 × 90 µm, Koiter's
-shell E = 1, ν = 0.4, t = 8 µm, the active moment ζ_c Δμ in the mesodermal band, three pins
-and the volume held), built by `problem.shell` with ``bending`` "c0ip" (P3, Regge membrane:
+The scene is that of `demos/ventral_furrow.py`, `fenics_active.scenes.furrow` (the ellipsoid
+250 × 90 × 90 µm, Koiter's shell E = 1, ν = 0.4, t = 8 µm, the active moment ζ_c Δμ in the
+mesodermal band, three pins and the volume held), with ``bending`` "c0ip" (P3, Regge membrane:
 the demo's method) or "hhj" (`hhj_shell.HHJShell`, P2, Regge; with this law of moments its
 default, the paper's mixed bending measure, or "hhj-covariant", Koiter's), and ramped to Δμ = 3 in
 the demo's steps (initial 0.1, at most 0.25, targets every 0.3; a run whose step falls
@@ -39,37 +39,7 @@ RUNS = {
     "hhj-covariant-P2-h30": ("hhj", 2, 30.0, "covariant"),
     "hhj-covariant-P2-h15": ("hhj", 2, 15.0, "covariant"),
 }
-A, B, FINAL = 250.0, 90.0, 3.0
-
-
-def scene(bending, degree, h, measure=None):
-    """(problem, activity, volume): the demo's furrow (module docstring)."""
-    from mpi4py import MPI
-
-    from fenics_active.boundary import Pinned
-    from fenics_active.constraints import EnclosedVolume
-    from fenics_active.laws import ActiveSurface, HookeanShell
-    from fenics_active.patterns import Activity, Band, smooth_step
-    from fenics_active.problem import shell
-    from geometries import ellipsoid
-
-    surface = ellipsoid(A, B, B, h=h, order=2, comm=MPI.COMM_WORLD)
-    law = HookeanShell.koiter(1.0, 0.4, 8.0)
-
-    def mesoderm(X):
-        ventral = smooth_step(X[2] + 0.5 * B, 0.1 * B)
-        return Band((0, 1, 0), 30.0, edge=6.0)(X) * Band((1, 0, 0), 200.0, edge=20.0)(X) * ventral
-
-    activity = Activity(mesoderm, amplitude=0.0)
-    laws = [law, ActiveSurface(activity, zeta_c=6 * law.bending_scale() / B)]
-    pins = [Pinned((A, 0, 0)), Pinned((-A, 0, 0), (1, 2)), Pinned((0, 0, B), (1,))]
-    volume = EnclosedVolume()
-    method = {"measure": measure} if measure else {}
-    problem = shell(
-        surface, laws, bending=bending, degree=degree, boundary=pins, constraints=[volume],
-        prefix="furrow_", **method,
-    )  # fmt: skip
-    return problem, activity, volume
+FINAL = 3.0
 
 
 def child(name, out):
@@ -78,10 +48,13 @@ def child(name, out):
     from mpi4py import MPI
 
     from fenics_active import solvers
+    from fenics_active.scenes import ventral_furrow
 
     comm = MPI.COMM_WORLD
     say = solvers.root_print(comm)
-    problem, activity, volume = scene(*RUNS[name])
+    bending, degree, h, measure = RUNS[name]
+    furrow = ventral_furrow(h, bending, degree, measure, comm)
+    problem, activity, volume = furrow.problem, furrow.activity, furrow.volume
     rows, start = [], time.perf_counter()
     iterations = [0]
 
@@ -90,7 +63,7 @@ def child(name, out):
             {
                 "run": name,
                 "activity": value,
-                "depth_um": problem.evaluate((0.0, 0.0, -B))[2],
+                "depth_um": furrow.depth(),
                 "pressure": volume.pressure,
                 "unknowns": problem.solver.dofs,
                 "ranks": comm.size,

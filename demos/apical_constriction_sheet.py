@@ -35,11 +35,8 @@ import numpy as np
 from mpi4py import MPI
 
 from fenics_active import io, plotting, solvers
-from fenics_active.boundary import Clamped, Symmetry
-from fenics_active.laws import ActiveSurface, HookeanShell
-from fenics_active.patterns import Activity, Band
-from fenics_active.problem import shell
-from geometries import flat
+from fenics_active.scenes import apical_sheet
+from fenics_active.scenes.sheet import L
 
 parser = argparse.ArgumentParser(description="a band of active torque folds a sheet")
 parser.add_argument("--quick", action="store_true")
@@ -57,26 +54,21 @@ t_start = time.perf_counter()
 
 # %% [markdown]
 # ## The sheet and the band
-# A strip 10 × 1 (lengths in cell heights, say), thickness 0.1, E = 10⁴, ν = 0.3, clamped at
-# x = 0; symmetry planes on the long edges give plane strain. The band is 4 ≤ x ≤ 6.
+# The scene (`fenics_active.scenes.sheet`): a strip 10 × 1 (lengths in cell heights, say),
+# thickness 0.1, E = 10⁴, ν = 0.3, clamped at x = 0; symmetry planes on the long edges give
+# plane strain. The band is 4 ≤ x ≤ 6, its torque ζ_c Δμ with ζ_c = 1.
 
 # %%
-L, W, t, E, nu = 10.0, 1.0, 0.1, 1.0e4, 0.3
-a, w = 4.0, 2.0
 nx = 20 if args.quick else 40
-F = E * t**3 / (12 * (1 - nu**2))
-surface = flat.rectangle(L, W, nx, 1, order=1, comm=comm)
-activity = Activity(Band((1, 0, 0), w / 2, center=a + w / 2), amplitude=0.0)
-active = {"zeta_c": 1.0} if not args.tension else {"zeta_c": 1.0, "zeta": args.tension}
-laws = [HookeanShell.koiter(E, nu, t), ActiveSurface(activity, **active)]
-boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
-problem = shell(surface, laws, boundary=boundary, prefix="sheet_", bending=args.bending)
+sheet = apical_sheet(nx, args.tension, args.bending, comm)
+problem, activity, F = sheet.problem, sheet.activity, sheet.bending_stiffness
 say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), bending {args.bending}")
 
 # %% [markdown]
 # ## Ramp the activity and measure the fold
-# The torque ζ_c Δμ goes up to F/2, a fold of w/(2)·… = 1 rad. The fold angle is the slope of
-# the flat part beyond the band, from two points on it.
+# The torque ζ_c Δμ goes up to F/2 (F = F1 + F2), a fold of w (F/2)/F = 1 rad for the band's
+# width w = 2. The fold angle is the slope of the flat part beyond the band, from two points
+# on it (`Sheet.fold_angle`).
 
 # %%
 torque_max = 0.5 * F
@@ -89,15 +81,9 @@ output = io.ShellOutput(
 rows = io.read_csv(out / "apical_constriction_sheet.csv", comm) if args.restart else []
 
 
-def fold_angle():
-    p0, p1 = np.array([L - 1.0, W / 2, 0.0]), np.array([L, W / 2, 0.0])
-    d = (p1 + problem.evaluate(p1)) - (p0 + problem.evaluate(p0))
-    return float(np.arctan2(abs(d[2]), d[0]) if d[0] > 0 else np.pi - np.arctan2(abs(d[2]), -d[0]))
-
-
 def on_target(value, report):
     rows[:] = [row for row in rows if row["torque"] != value]  # a killed run may have written it
-    theta, exact = fold_angle(), w * value / F
+    theta, exact = sheet.fold_angle(), sheet.exact_fold(value)
     rows.append(
         {
             "torque": value,

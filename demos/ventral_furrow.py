@@ -18,9 +18,12 @@
 # at fixed enclosed volume (the yolk is incompressible). Δμ is ramped from 0 to its final
 # value by load continuation; each step is one SNES solve of the virtual-work residual.
 # The shell is discretised by the package's default for elastic laws: P3 displacements, C0
-# interior-penalty bending and the membrane strain interpolated into Regge (locking-free).
+# interior-penalty bending and the membrane strain interpolated into Regge (locking-free);
+# `--bending hhj` takes P2 displacements with the moment in the Hellan–Herrmann–Johnson
+# space instead (`fenics_active.hhj_shell`: no penalty, the paper's mixed bending measure).
 #
-# Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp).
+# Run: `mpirun -n 2 python demos/ventral_furrow.py` (`--quick`: coarse mesh, short ramp;
+# `--bending hhj`).
 # Output in `output/ventral_furrow/`: `ventral_furrow.xdmf` (displacement, mean curvature,
 # t̄, m̄ and Δμ per step, for ParaView: *Warp By Vector* with the displacement),
 # `ventral_furrow.csv` (invagination depth against activity), `ventral_furrow.png` (the
@@ -38,15 +41,12 @@ import numpy as np
 from mpi4py import MPI
 
 from fenics_active import io, plotting, solvers
-from fenics_active.boundary import Pinned
-from fenics_active.constraints import EnclosedVolume
-from fenics_active.laws import ActiveSurface, HookeanShell
-from fenics_active.patterns import Activity, Band, smooth_step
-from fenics_active.problem import ShellProblem
-from geometries import ellipsoid
+from fenics_active.scenes import ventral_furrow
+from fenics_active.scenes.furrow import A, B
 
 parser = argparse.ArgumentParser(description="ventral furrow invagination")
 parser.add_argument("--quick", action="store_true", help="coarse mesh, short ramp")
+parser.add_argument("--bending", choices=("c0ip", "hhj"), default="c0ip")
 parser.add_argument("--out", default="output/ventral_furrow")
 parser.add_argument(
     "--restart", action="store_true", help="continue a killed run from its last checkpoint"
@@ -58,54 +58,35 @@ out = pathlib.Path(args.out)
 t_start = time.perf_counter()
 
 # %% [markdown]
-# ## Geometry
-# Semi-axes 250 µm (anterior–posterior, x) and 90 µm (y, z); the ventral side is z < 0.
-# Second-order triangles of size h represent the curvature inside each cell.
-
-# %%
-A, B = 250.0, 90.0
-h = 30.0 if args.quick else 15.0
-surface = ellipsoid(A, B, B, h=h, order=2, comm=comm)
-
-# %% [markdown]
-# ## Laws and the mesodermal band
-# Elastic sheet: Young's modulus 1 (the unit of stress), Poisson ratio 0.4, thickness 8 µm.
-# The band: |y| < 30 µm on the ventral side, |x| < 200 µm, edges smoothed over 6 and 20 µm.
-# The active moment's scale ζ_c is the one that would bend a flat strip of the shell into a
-# radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1; the ramp goes to Δμ = 3 (h = 15 µm, 38,131
-# dofs: depth 20.2 µm, 700 s on 2 ranks). `--quick` stops at Δμ = 1: its 30 µm cells do not
-# resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its path folds back (load control stalls
-# there), a mesh artefact that h = 15 does not show. The plain P2 membrane (``degree=2,
-# membrane="plain"``) passes it on the coarse mesh only because it locks, which stiffens it.
-# Beyond Δμ ≈ 1.5 the depth is a number of the mesh (`benchmarks/furrow_methods.py`: the
-# band bends to radii below its thickness, and 30 / 15 / 10 µm cells give 18.9 / 18.0 /
-# 16.9 µm at Δμ = 2.25 by HHJ); up to Δμ ≈ 1 meshes and bending methods agree to 2 %.
-
-# %%
-shell = HookeanShell.koiter(1.0, 0.4, 8.0)
-bending = shell.bending_scale()
-
-
-def mesoderm(X):
-    ventral = smooth_step(X[2] + 0.5 * B, 0.1 * B)  # z < -B/2, smoothly
-    return Band((0, 1, 0), 30.0, edge=6.0)(X) * Band((1, 0, 0), 200.0, edge=20.0)(X) * ventral
-
-
-activity = Activity(mesoderm, amplitude=0.0)
-laws = [shell, ActiveSurface(activity, zeta_c=6 * bending / B)]
-
-# %% [markdown]
-# ## Edge conditions and the volume constraint
-# A closed surface has no edges; six pinned displacement components at the poles and on the
+# ## The embryo, its laws and the mesodermal band
+# The scene is `fenics_active.scenes.furrow` (shared with `benchmarks/furrow_methods.py`):
+# an ellipsoid of semi-axes 250 µm (anterior–posterior, x) and 90 µm (y, z), the ventral
+# side z < 0, on second-order triangles of size h that represent the curvature inside each
+# cell. The elastic sheet has Young's modulus 1 (the unit of stress), Poisson ratio 0.4 and
+# thickness 8 µm. The band is |y| < 30 µm on the ventral side, |x| < 200 µm, its edges
+# smoothed over 6 and 20 µm. The active moment's scale ζ_c is the one that would bend a flat
+# strip of the shell into a radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1. The ramp goes to
+# Δμ = 3 (h = 15 µm, 38,131 dofs: depth 20.2 µm, 700 s on 2 ranks; HHJ, 33,895 unknowns:
+# 20.6 µm in 105 s, `benchmarks/furrow_methods.py`). `--quick` stops at Δμ = 1: its 30 µm
+# cells do not resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its C0-IP path folds back
+# (load control stalls there), a mesh artefact that h = 15 does not show. Beyond Δμ ≈ 1.5
+# the depth is a number of the mesh (the band bends to radii below its thickness, and 30 /
+# 15 / 10 µm cells give 18.9 / 18.0 / 16.9 µm at Δμ = 2.25 by HHJ); up to Δμ ≈ 1 meshes and
+# bending methods agree to 2 %.
+#
+# A closed surface has no edges: six pinned displacement components at the poles and on the
 # dorsal side remove the rigid motions (they carry no load: the active stresses and the
-# pressure are self-equilibrated). The enclosed volume is held by a Lagrange multiplier,
-# the pressure difference, solved together with u.
+# pressure are self-equilibrated). The enclosed volume is held by a Lagrange multiplier, the
+# pressure difference, solved together with u.
 
 # %%
-pins = [Pinned((A, 0, 0)), Pinned((-A, 0, 0), (1, 2)), Pinned((0, 0, B), (1,))]
-volume = EnclosedVolume()
-problem = ShellProblem(surface, laws, boundary=pins, constraints=[volume], prefix="furrow_")
-say(f"{problem.solver.dofs} dofs on {comm.size} rank(s), volume {volume.target:.4g} µm³")
+h = 30.0 if args.quick else 15.0
+furrow = ventral_furrow(h, bending=args.bending, comm=comm)
+problem, activity, volume = furrow.problem, furrow.activity, furrow.volume
+say(
+    f"{problem.solver.dofs} dofs on {comm.size} rank(s), bending {args.bending}, "
+    f"volume {volume.target:.4g} µm³"
+)
 
 # %% [markdown]
 # ## Activity ramp
@@ -125,7 +106,7 @@ rows = io.read_csv(out / "ventral_furrow.csv", comm) if args.restart else []
 
 def on_target(value, report):
     rows[:] = [row for row in rows if row["activity"] != value]  # a killed run may have written it
-    depth = problem.evaluate((0.0, 0.0, -B))[2]
+    depth = furrow.depth()
     rows.append(
         {
             "activity": value,
@@ -244,7 +225,7 @@ if comm.rank == 0:
     ax.grid(alpha=0.3)
     fig.suptitle(
         f"ventral furrow: apical constriction of a band (ellipsoid {2 * A:.0f} × {2 * B:.0f} µm,"
-        f" h = {h:g} µm)"
+        f" h = {h:g} µm, bending {args.bending})"
     )
     fig.tight_layout()
     fig.savefig(out / "ventral_furrow.png", dpi=90)

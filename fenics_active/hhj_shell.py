@@ -127,9 +127,11 @@ class HHJShell:
     all scaled by the load factor; ``membrane``: "regge" (default) or "plain"; ``measure``:
     "covariant" or "mixed" (module docstring; default: "mixed" where other laws supply a
     moment, else "covariant"); ``constraints``: as `problem.ShellProblem`'s. The interface
-    of `problem.ShellProblem` that continuation and the validation cases use: ``solver`` (a
-    `solvers.NewtonSolver` under ``prefix``), ``set_load_factor``, ``solve``,
-    ``continuation``, ``evaluate``; `problem.shell` chooses between the two.
+    of `problem.ShellProblem` that continuation, the demos and the validation cases use:
+    ``solver`` (a `solvers.NewtonSolver` under ``prefix``), ``set_load_factor``, ``solve``,
+    ``continuation`` (with checkpoints: u by node, σ recovered, `recover_moment`),
+    ``evaluate``, ``position``, ``state`` and ``output_stresses`` (`io.ShellOutput`);
+    `problem.shell` chooses between the two.
     """
 
     def __init__(

@@ -1,0 +1,17 @@
+"""Scenes: a geometry, its laws, edge conditions and constraints, and the parameter a run
+ramps, built in one place for the demos, the validation cases and the benchmarks alike.
+
+A scene builder returns the problem with the handles a run needs (the activity to ramp,
+the constraint whose multiplier is reported); what a run then does with it (the targets,
+the output, the pictures, the reference it is checked against) stays with the run.
+
+- `furrow.ventral_furrow`: apical constriction of a ventral band on an ellipsoidal embryo
+  at fixed volume (`demos/ventral_furrow.py`, `benchmarks/furrow_methods.py`).
+- `sheet.apical_sheet`: a band of active torque folds a clamped strip in plane strain
+  (`demos/apical_constriction_sheet.py`; benchmarks.md E2).
+"""
+
+from fenics_active.scenes.furrow import Furrow, ventral_furrow
+from fenics_active.scenes.sheet import Sheet, apical_sheet
+
+__all__ = ["Furrow", "Sheet", "apical_sheet", "ventral_furrow"]
