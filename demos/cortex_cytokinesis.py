@@ -40,7 +40,7 @@ from mpi4py import MPI
 
 from fenics_active import io, plotting, solvers
 from fenics_active.dynamics import MeshQualityError, TimeStepError
-from fenics_active.validation import viscous
+from fenics_active.scenes import cortex
 
 parser = argparse.ArgumentParser(description="cytokinesis of a viscous active cortex")
 parser.add_argument("--quick", action="store_true")
@@ -54,7 +54,7 @@ t_start = time.perf_counter()
 
 # %% [markdown]
 # ## Run, writing every step
-# `viscous.cortex_ring` builds the sphere (second-order triangles of size h), the laws, the
+# `scenes.cortex.cortex_ring` builds the sphere (second-order triangles of size h), the laws, the
 # pins that remove rigid motions and the volume constraint, then steps until the furrow
 # radius is 0.3 R0 (`--quick`: h = 0.3 and only to t = 1; otherwise h = 0.15). Each step's
 # fields go to the XDMF file and the CSV. Frames (side views, coloured by the mean
@@ -110,7 +110,7 @@ def on_step(flow, entry):
 
 
 try:
-    flow, history = viscous.cortex_ring(
+    flow, history = cortex.cortex_ring(
         0.3 if args.quick else 0.15,
         mesh_motion="lagrangian" if args.lagrangian else "ale",
         t_end=1.0 if args.quick else 20.0,

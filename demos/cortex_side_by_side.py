@@ -11,7 +11,7 @@
 # Cytokinesis as da Rocha, Bleyer & Turlier (JMPS 2022) pose it in their legacy-FEniCS code
 # active-viscous-shell: an eighth of a spherical cell, a viscous cortex of thickness T that
 # turns over, and an active tension peaked in a Gaussian band at the division plane y = 0.
-# The same problem in fenics_active (`validation.cortex_octant`, whose docstring lists
+# The same problem in fenics_active (`scenes.cortex_octant`, whose docstring lists
 # what is included and what is left out: their nematic order is not modelled, so their code
 # is run with it switched off), stepped with their time step, until the furrow has closed to
 # 0.3 R0. Paper labels: `ConstitutiveEquationtij` (viscous and active tension),
@@ -49,8 +49,8 @@ from mpi4py import MPI
 
 from fenics_active import compat, io, solvers
 from fenics_active.dynamics import MeshQualityError, TimeStepError
-from fenics_active.validation import cortex_octant
-from fenics_active.validation.cortex_octant import ANCHOR_CORTEX
+from fenics_active.scenes import cortex_octant
+from fenics_active.scenes.cortex_octant import ANCHOR_CORTEX
 
 RESULTS = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "results"
 parser = argparse.ArgumentParser(description="the cortex problem side by side")

@@ -51,7 +51,7 @@ from mpi4py import MPI
 
 from fenics_active import compat, io, plotting, solvers
 from fenics_active.dynamics import MeshQualityError, TimeStepError
-from fenics_active.validation import mechanochemistry
+from fenics_active.scenes import self_organised
 
 parser = argparse.ArgumentParser(description="a contractile ring that makes itself")
 parser.add_argument("--quick", action="store_true", help="coarse mesh, the ring's formation")
@@ -60,7 +60,7 @@ parser.add_argument(
     "--regime",
     choices=("viscous", "friction"),
     default="viscous",
-    help="mechanochemistry.SPHERE, or SPHERE_FRICTION: l = 2 first and a ring from noise",
+    help="self_organised.SPHERE, or SPHERE_FRICTION: l = 2 first and a ring from noise",
 )
 parser.add_argument(
     "--t-end", type=float, help="end time (1.5 with --quick, else 4 viscous, 6 friction)"
@@ -77,8 +77,8 @@ t_end = args.t_end or t_end
 
 # %% [markdown]
 # ## The sphere, its laws and its regulator
-# `mechanochemistry.self_organised_sphere` builds the scene (parameters in
-# `mechanochemistry.SPHERE`: P = ζΔμ0 f'(c0) c0 = 12 against the flat surface's critical
+# `scenes.self_organised.self_organised_sphere` builds the scene (parameters in
+# `self_organised.SPHERE`: P = ζΔμ0 f'(c0) c0 = 12 against the flat surface's critical
 # 8.4; on the sphere the l = 1 spot goes first, `docs/derivations/sphere_regulator_modes.py`).
 # `--regime friction` takes `SPHERE_FRICTION` instead: friction γ = 10 ≫ 2η/R² and a
 # normal friction ξ = 200 that holds the shape make l = 2 the fastest; a tension
@@ -87,11 +87,11 @@ t_end = args.t_end or t_end
 
 # %%
 if args.regime == "friction":
-    flow, chemistry = mechanochemistry.self_organised_sphere(
-        h, seed=args.seed, dt=0.002, max_dt=0.005, p=mechanochemistry.SPHERE_FRICTION
+    flow, chemistry = self_organised.self_organised_sphere(
+        h, seed=args.seed, dt=0.002, max_dt=0.005, p=self_organised.SPHERE_FRICTION
     )
 else:
-    flow, chemistry = mechanochemistry.self_organised_sphere(h, seed=args.seed)
+    flow, chemistry = self_organised.self_organised_sphere(h, seed=args.seed)
 c = chemistry["c"]
 volume = flow.problem.constraints[0]
 volume_form = compat.form(volume.value)

@@ -14,6 +14,7 @@ from fenics_active.ale import TangentialSmoothing
 from fenics_active.dynamics import Flow
 from fenics_active.geometry import SurfaceGeometry, quality
 from fenics_active.laws import HookeanShell
+from fenics_active.scenes import cortex
 from fenics_active.validation import viscous
 from geometries import sphere
 
@@ -76,7 +77,7 @@ def test_ale_refuses_laws_with_a_rest_state(comm):
 
 
 def test_flow_jacobian_after_ale_steps(comm):
-    flow, history = viscous.cortex_ring(0.4, comm=comm, dt=0.05, t_end=0.1)
+    flow, history = cortex.cortex_ring(0.4, comm=comm, dt=0.05, t_end=0.1)
     assert flow.steps == 2 and history[-1][1] < history[0][1]  # the ring constricts
     assert _jacobian_check(flow.problem) < 1e-6
 
@@ -127,7 +128,7 @@ def test_a_kept_jacobian_reaches_the_same_flow_with_fewer_assemblies(comm):
                     assemble(A),
                 )
 
-        _, history = viscous.cortex_ring(
+        _, history = cortex.cortex_ring(
             0.4, comm=comm, dt=0.05, t_end=0.2, fixed_dt_until=0.2, on_step=counted, options=options
         )
         runs.append((history[-1].furrow_radius, history[-1].pressure, count[0]))
@@ -136,7 +137,7 @@ def test_a_kept_jacobian_reaches_the_same_flow_with_fewer_assemblies(comm):
     assert abs(r1 / r0 - 1) < 1e-8 and abs(p1 / p0 - 1) < 1e-8
     assert n1 < n0
     with pytest.raises(ValueError, match="jacobian_reuse"):
-        viscous.cortex_ring(0.4, comm=comm, t_end=0.0, options={"jacobian_reuse": 1.5})
+        cortex.cortex_ring(0.4, comm=comm, t_end=0.0, options={"jacobian_reuse": 1.5})
 
 
 def test_a_kept_jacobian_that_makes_the_residual_grow_is_dropped(comm):
@@ -157,7 +158,7 @@ def test_a_kept_jacobian_that_makes_the_residual_grow_is_dropped(comm):
             if poison and flow.steps == 1:
                 solver.A.scale(-1.0)
 
-        _, history = viscous.cortex_ring(
+        _, history = cortex.cortex_ring(
             0.4,
             comm=comm,
             dt=0.05,
@@ -187,7 +188,7 @@ def test_a_flow_step_is_converged_relative_to_its_forces_not_its_guess(comm):
             flow.u.x.array[:] *= 100.0
             guesses.append(flow.problem.solver.residual_norm())
 
-    flow, _ = viscous.cortex_ring(
+    flow, _ = cortex.cortex_ring(
         0.4, comm=comm, dt=0.05, t_end=0.1, fixed_dt_until=0.1, on_step=on_step
     )
     solver = flow.problem.solver
@@ -221,7 +222,7 @@ def test_slides_do_not_leave_kinks_behind(comm):
     (here, coarse: median 0.137° against 0.112°, and 0.244° measured from the slid surface
     as before; on the anchor's 1,246 cells at Δt = 0.02, t = 1: 0.030° against 0.020°, and
     0.35° as before)."""
-    from fenics_active.validation import cortex_octant
+    from fenics_active.scenes import cortex_octant
 
     kinks = {}
     for motion in ("ale", "lagrangian"):

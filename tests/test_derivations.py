@@ -135,15 +135,15 @@ def test_cortex_octant_reference_is_the_axisymmetric_solution(monkeypatch):
 def test_sphere_regulator_modes_make_the_spot_go_first():
     """The held-round sphere's rates (docs/derivations/sphere_regulator_modes.py): the viscous
     resistance is checked in spherical coordinates; l = 1 costs no shear, so with
-    `mechanochemistry.SPHERE` the spot (l = 1) outgrows the ring (l = 2), and only a friction
+    `self_organised.SPHERE` the spot (l = 1) outgrows the ring (l = 2), and only a friction
     above 2η/R² opens a window where l = 2 alone grows."""
     pytest.importorskip("sympy")
     ns = runpy.run_path(str(DERIVATIONS / "sphere_regulator_modes.py"))
     assert ns["check_resistance"](3)
-    from fenics_active.validation import mechanochemistry
+    from fenics_active.scenes import self_organised
 
-    p = mechanochemistry.SPHERE
-    P = mechanochemistry.activity_number(p)
+    p = self_organised.SPHERE
+    P = self_organised.activity_number(p)
     viscous = dict(eta=p["eta"], eta_b=p["eta_b"], R=p["R"])
     rates = [ns["rate"](ell, P, p["D"], p["k"], gamma=p["gamma"], **viscous) for ell in (1, 2, 3)]
     assert np.allclose(rates, (4.3, 2.6455, 2.0609), atol=1e-4)
@@ -156,8 +156,8 @@ def test_sphere_regulator_modes_make_the_spot_go_first():
     # SPHERE_FRICTION: l = 2 the fastest, the quadratic order picks a ring (SPHERE's
     # c_sat = c0 leaves the choice to higher orders), and inside a ring at 1.65 c0 (measured)
     # the switch-like tension's drive is a quarter of P, against 0.73 for c/(c + 0.3 c0)
-    f = mechanochemistry.SPHERE_FRICTION
-    P = mechanochemistry.activity_number(f)
+    f = self_organised.SPHERE_FRICTION
+    P = self_organised.activity_number(f)
     viscous = dict(eta=f["eta"], eta_b=f["eta_b"], R=f["R"], gamma=f["gamma"])
     rates = [ns["rate"](ell, P, f["D"], f["k"], **viscous) for ell in (1, 2, 3)]
     assert np.argmax(rates) == 1 and rates[1] > 3 * max(rates[0], rates[2])

@@ -9,6 +9,15 @@ the output, the pictures, the reference it is checked against) stays with the ru
   at fixed volume (`demos/ventral_furrow.py`, `benchmarks/furrow_methods.py`).
 - `sheet.apical_sheet`: a band of active torque folds a clamped strip in plane strain
   (`demos/apical_constriction_sheet.py`; benchmarks.md E2).
+- `cortex.cortex_ring`: a viscous active sphere with an equatorial ring of tension
+  constricts at fixed volume (`demos/cortex_cytokinesis.py`, case `cortex-ring`).
+- `cortex_octant.cortex_octant`: the cortex problem of active-viscous-shell on an eighth
+  sphere (`demos/cortex_side_by_side.py`, case `cortex-octant`).
+- `self_organised.self_organised_sphere`: a viscous sphere whose tension is set by a
+  regulator its own flow carries (`demos/self_organised_constriction.py`).
+
+The validation cases keep their references (exact or published) beside the cases, in
+`validation`; a scene holds no reference.
 """
 
 from fenics_active.scenes.furrow import Furrow, ventral_furrow
