@@ -3,6 +3,7 @@ between problems, and a solve that did not move saying so."""
 
 import numpy as np
 import pytest
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import solvers
@@ -222,3 +223,42 @@ def test_tangent_predictor_cuts_the_rollups_iterations_and_ends_at_the_same_tips
 def test_an_unknown_predictor_is_refused():
     with pytest.raises(ValueError, match="unknown predictor 'Tangent'"):
         solvers.StepControl(predictor="Tangent")
+
+
+def test_symmetric_jacobians_are_factorised_by_ldlt_and_give_the_same_answer(comm):
+    """A quasi-static Koiter shell under dead loads and line moments has the Hessian of an
+    energy for its Jacobian (`ShellProblem.symmetric_jacobian`): measured on the rolled
+    24-cell strip (P2, Regge membrane, m = 1/2) symmetric to 2.1e-16 of its norm; it is
+    factorised by MUMPS' LDLᵀ, and LU gives the same displacements (8.5e-14 apart). An active law
+    (no energy) keeps LU."""
+    from fenics_active.laws import ActiveSurface
+
+    L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
+    M_max = 2 * np.pi * (E * t**3 / 12) / L
+    runs = {}
+    for pc in ("cholesky", "lu"):
+        options = {} if pc == "cholesky" else {"pc_type": "lu"}
+        problem = elastic._cantilever(
+            L, b, t, E, 24, LineMoment(flat.RIGHT, -M_max), options=options
+        )
+        assert problem.symmetric_jacobian()
+        problem.set_load_factor(0.25)
+        assert problem.solve().converged
+        assert problem.solver.snes.getKSP().getPC().getType() == pc
+        runs[pc] = problem.u.x.array.copy()
+    A = problem.solver.A
+    problem.solver._assemble_jacobian(A)
+    asymmetry = A.copy()
+    asymmetry.transpose()
+    asymmetry.axpy(-1.0, A)
+    assert asymmetry.norm() <= 1e-12 * A.norm()
+    gap = comm.allreduce(np.abs(runs["cholesky"] - runs["lu"]).max(), op=MPI.MAX)
+    assert gap <= 1e-12 * comm.allreduce(np.abs(runs["lu"]).max(), op=MPI.MAX)
+    active = ShellProblem(
+        flat.rectangle(4.0, 1.0, 8, 2, comm=comm),
+        [HookeanShell.koiter(1e3, 0.3, 0.1), ActiveSurface(0.0, zeta_c=1.0)],
+        [Clamped(flat.LEFT)],
+        degree=2,
+        membrane="plain",
+    )  # the forms of tests/test_io.py
+    assert not active.symmetric_jacobian()

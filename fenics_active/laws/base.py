@@ -72,6 +72,15 @@ class CurvatureStiffening(Protocol):
 
 
 @runtime_checkable
+class Hyperelastic(Protocol):
+    """A law whose stresses derive from an energy of its strains where ``hyperelastic()``
+    says so: its share of a quasi-static Jacobian is then symmetric (`problem.ShellProblem`
+    factorises such Jacobians by LDLᵀ)."""
+
+    def hyperelastic(self) -> bool: ...
+
+
+@runtime_checkable
 class RateBending(Protocol):
     """A bending viscosity: the stiffness of the penalty on the kinks' change over a step."""
 

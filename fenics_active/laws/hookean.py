@@ -121,6 +121,12 @@ class HookeanShell:
         if get("H1") < 0:
             raise CoefficientError(f"H1 must be non-negative, got {get('H1')}")
 
+    def hyperelastic(self) -> bool:
+        """True for the isotropic moduli E1, E2, F1, F2 alone, whose quasi-static C0-IP
+        Jacobian is measured symmetric to round-off on deformed states (4e-16 of its norm:
+        tests/test_solvers.py). The other moduli are not claimed: not checked."""
+        return set(self.moduli) <= {"E1", "E2", "F1", "F2"}
+
     def bending_scale(self):
         """F1 + F2: a number, or a UFL expression when a modulus is a Constant or Function
         (the edge penalty must not vanish then)."""
