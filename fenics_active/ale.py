@@ -110,7 +110,7 @@ class TangentialSmoothing:
         """Move the nodes that may move (not held; those on symmetry planes within their
         plane) by a uniform distance s along their normals so that V = ``target`` (Newton
         on s, to 1e-13 V; one or two steps after a slide). Measured on
-        `validation.cortex_octant`: without it the slides had changed the volume by 5e-6 at
+        `scenes.cortex_octant`: without it the slides had changed the volume by 5e-6 at
         t = 2 (steadily accumulating). Returns the volume before."""
         value, rate = self._volume
         push = self._N.copy()

@@ -180,7 +180,7 @@ class Flow:
         (`boundary.Pinned`, no tag) are not held: they remove each step's rigid motions, and
         holding the three equator pins of cortex-ring stalled its furrow at R = 0.50 (steps
         halved to 7.8e-4; 0.28 reached with them free). Measured on the eighth sphere of
-        `validation.cortex_octant`: with its three symmetry edges held, the boundary cells
+        `scenes.cortex_octant`: with its three symmetry edges held, the boundary cells
         degenerated as the cortex flowed along them (quality 0.1 at t = 2.3, furrow 0.70)."""
         V, bs = self.x.function_space, self.x.function_space.dofmap.index_map_bs
         surface = self.problem.surface

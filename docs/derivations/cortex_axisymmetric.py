@@ -1,6 +1,6 @@
 """`cortex-ring` solved axisymmetrically: an independent 1D reference (numpy only).
 
-The 3D case (`fenics_active.validation.viscous.cortex_ring`): a viscous active sphere,
+The 3D case (`fenics_active.scenes.cortex.cortex_ring`): a viscous active sphere,
 R0 = 1, η = η_b = 1, η_c = 0.01, Helfrich κ = 0.01, active tension ζΔμ with Δμ = 1 + 4 ring(z)
 fixed in space (ring: (1 − tanh((|z| − 0.15)/0.05))/2), enclosed volume held by a pressure P.
 Here the whole meridian, pole to pole, is a polyline of N + 1 nodes whose middle node is held

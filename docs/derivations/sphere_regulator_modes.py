@@ -23,7 +23,7 @@ and the regulator's balance ∂_t δc = −c0 ∇·v + D Δδc − k δc, with �
 
 **The l = 1 pattern costs no shear**: ∇∇Y_1 is pure trace on a sphere (∇ cos θ is a
 conformal Killing field), so r_1 = 2η_b/R² + γ while every l ≥ 2 pays the shear viscosity
-too. With `mechanochemistry.SPHERE` (η = η_b = γ = 1, P = 12, D = 0.05, k = 3.6, R = 1):
+too. With `scenes.self_organised.SPHERE` (η = η_b = γ = 1, P = 12, D = 0.05, k = 3.6, R = 1):
 σ_1 = 4.30, σ_2 = 2.65, σ_3 = 2.06: one spot goes first, which is what the 3D runs from noise
 make (their l = 1 amplitude grows at 4.1, `noise` seed, h = 0.4). The l = 2 active drive
 exceeds the l = 1 one only when 3(2η_b + γR²) > 6η_b + 4η + γR², that is γR² > 2η: a ring

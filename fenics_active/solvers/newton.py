@@ -55,7 +55,7 @@ class NewtonSolver:
     ``options["jacobian_reuse"] = ρ`` (not a PETSc option): keep the assembled Jacobian and
     its factorisation across iterations and solves until an iteration contracts |R| by less
     than ρ, then assemble afresh (a chord method with refreshes when it slows). For flows
-    whose matrix changes little from step to step (`validation.cortex_octant`). An iteration
+    whose matrix changes little from step to step (`scenes.cortex_octant`). An iteration
     on a Jacobian kept from an earlier solve that makes |R| grow ends the attempt: the solve
     starts again from the same state with a fresh Jacobian (counted in ``abandoned``); one
     assembled in the same attempt is only refreshed. Continuing from the grown
