@@ -141,54 +141,70 @@ class InteriorPenalty:
     cell_diameter: object = None  # a DG0 Function (`meshes.cell_diameter`), set by the problem
     cell_height: object = None  # DG0 smallest altitudes (`meshes.cell_heights`), flows only
 
-    def interior(self, state, moment, v, D, N, dS, D_rate=None, D_smooth=None):
+    def interior(self, state, moment, v, D, N, dS, D_rate=None, D_smooth=None, vary=None):
         """Terms on the interior edges; ``N``: reference cell normal (`meshes.reference_normal`).
 
         ``D`` scales the penalty of the jump against the rest surface; in time-dependent
         runs ``D_rate`` (bending viscosities, `problem.ShellProblem.rate_bending_scale`)
         that of its change over the step and ``D_smooth`` (laws without a rest state,
-        `problem.ShellProblem.smooth_bending_scale`) that of the kink θ itself.
+        `problem.ShellProblem.smooth_bending_scale`) that of the kink θ itself. ``vary``: a
+        state whose geometry the variations and the edge's frame are taken on, the moment
+        and the jump staying those of ``state`` (`problem.ShellProblem`'s linear response:
+        the reference; default ``state`` itself, the residual).
         """
-        cur, u = state.cur, state.u
-        t_raw = ufl.dot(ufl.grad(cur.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
+        geo = vary or state
+        g, u = geo.cur, state.u
+        t_raw = ufl.dot(ufl.grad(g.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
         lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
-        t = edge_tangent(cur, N)
-        mu_p, mu_m = ufl.cross(t, cur.n("+")), -ufl.cross(t, cur.n("-"))
+        t = edge_tangent(g, N)
+        mu_p, mu_m = ufl.cross(t, g.n("+")), -ufl.cross(t, g.n("-"))
         mean_moment = None
         if moment is not None:
             mean_moment = (
                 lam
-                * (_normal_moment(cur, moment, mu_p, "+") + _normal_moment(cur, moment, mu_m, "-"))
+                * (_normal_moment(g, moment, mu_p, "+") + _normal_moment(g, moment, mu_m, "-"))
                 / 2
             )
-        angle = edge_angle(cur, N)
+        angle = edge_angle(state.cur, N)
         jump = angle - edge_angle(state.rest, N)
         rate = None if D_rate is None else angle - edge_angle(state.kink_ref, N)
         h, a = ((f("+") + f("-")) / 2 for f in self._sizes())
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
-        return self._terms(mean_moment, kink, u, v, penalties) * dS
+        varied = None if vary is None else (vary.u, edge_angle(g, N) - edge_angle(state.rest, N))
+        return self._terms(mean_moment, kink, u, v, penalties, varied) * dS
 
-    def constrained(self, state, moment, v, D, N, target, ds, D_rate=None, D_smooth=None):
+    def constrained(
+        self, state, moment, v, D, N, target, ds, D_rate=None, D_smooth=None, vary=None
+    ):
         """Terms on boundary edges whose normal is prescribed: ``target(geom)`` gives the unit
         normal required of the surface ``geom``; the jump is the angle from n to it, minus the
-        same angle on the reference surface."""
+        same angle on the reference surface. ``vary`` as in `interior`."""
         cur, u = state.cur, state.u
         tau0 = ufl.cross(N, ufl.FacetNormal(state.mesh))
-        t_raw = ufl.dot(ufl.grad(cur.x), tau0)
-        lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
+
+        def frame(geom):  # the edge's stretch and the angle from n to the target about t
+            t_raw = ufl.dot(ufl.grad(geom.x), tau0)
+            lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
+            return t_raw, lam, angle_between(geom.n, target(geom), t_raw / lam)
+
+        t_raw, lam, angle = frame(cur)
+        rest_angle = angle_between(state.rest.n, target(state.rest), tau0)
+        g = cur if vary is None else vary.cur
+        if vary is not None:
+            t_raw, lam, _ = frame(g)
         mean_moment = None
         if moment is not None:
-            mean_moment = lam * _normal_moment(cur, moment, ufl.cross(t_raw / lam, cur.n), None)
-        angle = angle_between(cur.n, target(cur), t_raw / lam)
-        jump = angle - angle_between(state.rest.n, target(state.rest), tau0)
+            mean_moment = lam * _normal_moment(g, moment, ufl.cross(t_raw / lam, g.n), None)
+        jump = angle - rest_angle
         rate = None
         if D_rate is not None:
             rate = angle - angle_between(state.kink_ref.n, target(state.kink_ref), tau0)
         h, a = self._sizes()
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
-        return self._terms(mean_moment, kink, u, v, penalties) * ds
+        varied = None if vary is None else (vary.u, frame(g)[2] - rest_angle)
+        return self._terms(mean_moment, kink, u, v, penalties, varied) * ds
 
     def torque(self, state, torque, v, H, N, dS, H_rate=None):
         """Terms of the in-plane rotation's jump on the interior edges (module docstring):
@@ -234,10 +250,12 @@ class InteriorPenalty:
         altitudes of the fluid's (the diameters where no altitudes are set)."""
         return self.cell_diameter, self.cell_height or self.cell_diameter
 
-    def _terms(self, mean_moment, jump, u, v, penalties):
+    def _terms(self, mean_moment, jump, u, v, penalties, varied=None):
         """``jump`` (`_kink`) enters the symmetrising term; ``penalties``: (D, angle, h)
-        triples, a triple whose D is None or zero left out."""
-        dtheta = ufl.derivative(jump, u, v)
+        triples, a triple whose D is None or zero left out; ``varied``: (a displacement, the
+        jump on its geometry) for δθ, default (u, jump)."""
+        u_varied, jump_varied = varied or (u, jump)
+        dtheta = ufl.derivative(jump_varied, u_varied, v)
         terms = []
         if mean_moment is not None:
             terms.append(mean_moment * dtheta)

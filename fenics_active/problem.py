@@ -178,7 +178,9 @@ class ShellProblem:
     ``membrane="plain"`` keeps the displacement strain: P2 then membrane-locks on thin curved
     shells (R/t ≳ 100, benchmarks/results/locking.csv), P3 mildly. ``membrane_quadrature_
     degree`` integrates the plain membrane work with a lower rule (reduced integration):
-    measured to delay P2's locking, not to cure it."""
+    measured to delay P2's locking, not to cure it. ``linear=True``: the linear response
+    about the (stress-free) mesh, one Newton step with the Jacobian at rest built from a
+    smaller kernel (`_tangent_at_rest`)."""
 
     def __init__(
         self,
@@ -199,6 +201,7 @@ class ShellProblem:
         membrane_quadrature_degree=None,
         membrane=None,
         mixed_newton=True,
+        linear=False,
     ):
         laws = list(laws)
         if degree is None:
@@ -254,6 +257,7 @@ class ShellProblem:
             N,
         )
         self.stresses = combine(self.laws, self.state)
+        self.linear = bool(linear)
         # for output: every law's t̄ and m̄, the membrane handed to `regge` included (at the
         # displacement's own strain, which its Regge interpolation differs from by the
         # interpolation error); before stop 29 the written tension left that membrane out
@@ -261,11 +265,16 @@ class ShellProblem:
             self.stresses if membrane_moduli is None else combine(given, self.state)
         )
         self.residual = self._residual(N, md)
+        tangent = None
+        if self.linear:
+            self._check_linear(constraints, reference, rest)
+            tangent = self._tangent_at_rest(N, md)
         self.constraints = [c.bind(self.state, self.measures.dx) for c in constraints]
         for c in self.constraints:
             self.residual += c.work(self.state, self.v)
         factorisation = {"pc_type": "cholesky"} if self.symmetric_jacobian() else {}
-        options = {**factorisation, **(options or {})}
+        one_step = {"snes_type": "ksponly"} if self.linear else {}
+        options = {**factorisation, **(options or {}), **one_step}
         self._options = dict(options)
         bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
         self.bcs = bcs
@@ -285,7 +294,7 @@ class ShellProblem:
                 self.residual, self.u, self.constraints, bcs, *args
             )
         else:
-            self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args)
+            self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args, jacobian=tangent)
 
     def symmetric_jacobian(self) -> bool:
         """Whether the Jacobian is the Hessian of an energy, so that MUMPS factorises it by
@@ -302,6 +311,40 @@ class ShellProblem:
         if not all(isinstance(load, dead) for load in self.loads):
             return False
         return all(isinstance(law, Hyperelastic) and law.hyperelastic() for law in self.laws)
+
+    def _check_linear(self, constraints, reference, rest):
+        if not self.symmetric_jacobian() or self.stresses.normal_torque is not None:
+            raise ValueError(
+                "linear=True is the response about a stress-free reference: it needs "
+                "hyperelastic laws (the isotropic Hookean moduli E1, E2, F1, F2), dead loads or "
+                "line moments, a quasi-static problem and the symmetrising edge terms"
+            )
+        if constraints or reference is not None or rest is not None:
+            raise ValueError("linear=True: no constraints, and the mesh as reference and rest")
+
+    def _tangent_at_rest(self, N, md):
+        """J₀, the Jacobian at u = 0 built without the terms that vanish there: the operator
+        of ``linear=True``, one Newton step from u = 0 (SNES ``ksponly``) with J₀, which is the
+        linear response (the residual stays the problem's own: after the step it reports the
+        nonlinear remainder, O(u²)).
+
+        At a stress-free reference (t̄ = m̄ = 0 and θ = θ0 at u = 0: hyperelastic laws
+        measured from the mesh) the exact Jacobian at u = 0 keeps only the terms in which
+        u's derivative falls on a stress or an edge jump: every term in which it falls on a
+        variation (δg, δC_i^j, δθ, the area and the edge frame) multiplies a stress or a jump
+        that is zero there. UFL cannot see those zeros and differentiates every factor; here
+        the residual is built again with its variations on a second displacement that is
+        zero (`_residual`'s ``vary``), differentiated in u alone, and both are set to 0
+        afterwards. The same matrix to round-off (tests/test_solvers.py) from kernels that
+        evaluate the reference's geometry alone. Loads enter by their work at u = 0 (a line
+        moment: M δφ at the reference, no load stiffness)."""
+        zero = dolfinx.fem.Function(self.V)
+        at_rest = ShellState(self.mesh, zero)
+        tangent = ufl.derivative(
+            self._residual(N, md, vary=at_rest), self.u, ufl.TrialFunction(self.V)
+        )
+        origin = ufl.zero(*self.u.ufl_shape)
+        return ufl.replace(tangent, {self.u: origin, zero: origin})
 
     def _has_rest(self, law) -> bool:
         """Does the law's edge stiffness pull towards the rest surface? Elastic laws do;
@@ -359,25 +402,32 @@ class ShellProblem:
         ]
         return edge_stiffness(self.mesh, scales)
 
-    def _residual(self, N, md):
+    def _residual(self, N, md, vary=None):
+        """The residual; with ``vary`` (a state) its variations, area and edge frames taken
+        on ``vary``'s geometry while the stresses and edge jumps stay those of u
+        (`_reference_tangent`)."""
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
+        geo = vary or s
         reduced = self._membrane_md is not None
-        density = internal_work_density(s, st, v, membrane=not reduced)
-        R = density * s.cur.area_ratio * ms.dx if density is not None else 0
-        membrane = membrane_work_density(s, st, v) if reduced else None
+        density = internal_work_density(geo, st, v, membrane=not reduced)
+        R = density * geo.cur.area_ratio * ms.dx if density is not None else 0
+        membrane = membrane_work_density(geo, st, v) if reduced else None
         if membrane is not None:
-            R += membrane * s.cur.area_ratio * ufl.dx(domain=self.mesh, metadata=self._membrane_md)
+            reduced_dx = ufl.dx(domain=self.mesh, metadata=self._membrane_md)
+            R += membrane * geo.cur.area_ratio * reduced_dx
         D, D_rate = self.bending_scale(), self.rate_bending_scale()
         penalties = {"D_rate": D_rate, "D_smooth": self.smooth_bending_scale()}
         if isinstance(D, (int, float)):  # a Constant: new moduli reuse the compiled form
             D = dolfinx.fem.Constant(self.mesh, PETSc.ScalarType(D)) if D > 0 else None
         dS = ufl.dS(domain=self.mesh, metadata=md)
-        R += self.penalty.interior(s, st.moment, v, D, N, dS, **penalties)
+        R += self.penalty.interior(s, st.moment, v, D, N, dS, **penalties, vary=vary)
         for b in self.boundary:
             if b.prescribes_rotation:
                 target = lambda geom, b=b: b.target_normal(s, geom)  # noqa: E731
                 edge = ms.ds(b.tag)
-                R += self.penalty.constrained(s, st.moment, v, D, N, target, edge, **penalties)
+                R += self.penalty.constrained(
+                    s, st.moment, v, D, N, target, edge, **penalties, vary=vary
+                )
         if st.normal_torque is not None:
             H, H_rate = self.torque_scale(), self.rate_torque_scale()
             R += self.penalty.torque_terms(
@@ -386,7 +436,7 @@ class ShellProblem:
         for load in self.loads:
             if hasattr(load, "work"):
                 factor = self.load_factor if getattr(load, "scaled", True) else 1.0
-                R -= factor * load.work(s, v, ms)
+                R -= factor * load.work(geo, v, ms)
         return R
 
     def _nodal_vector(self):
@@ -424,6 +474,8 @@ class ShellProblem:
         ``PREFIX arc_`` (default: the problem's prefix + ``arc_``)."""
         if self.constraints:
             raise ValueError("arc-length continuation of a constrained problem is not supported")
+        if self.linear:
+            raise ValueError("arc-length continuation of a linear problem (linear=True)")
         solver = solvers.ArcLengthSolver(
             self.residual,
             self.u,

@@ -65,14 +65,25 @@ class NewtonSolver:
     """
 
     def __init__(
-        self, residual, u, bcs=(), prefix="shell_", options=None, nodal_loads=None, operators=()
+        self,
+        residual,
+        u,
+        bcs=(),
+        prefix="shell_",
+        options=None,
+        nodal_loads=None,
+        operators=(),
+        jacobian=None,
     ):
         self.u, self.bcs, self.prefix = u, list(bcs), prefix
         self.operators = list(operators)
         options = self._take_reuse(options)
         V = u.function_space
         self.F = compat.form(residual)
-        self.J = compat.form(ufl.derivative(residual, u, ufl.TrialFunction(V)))
+        # ``jacobian``: a bilinear form that stands for the derivative (a linear problem's
+        # tangent at rest, `problem.ShellProblem`'s ``linear``); by default the derivative
+        J = jacobian if jacobian is not None else ufl.derivative(residual, u, ufl.TrialFunction(V))
+        self.J = compat.form(J)
         self.b = compat.create_vector(self.F)
         self.A = compat.create_matrix(self.J)
         self.nodal_loads = nodal_loads
