@@ -38,6 +38,11 @@ equal error (NGSolve's Pareto front interpolated log-log). NGSolve comes from th
 benchmarks/anchors/ngsolve_env.sh ($NGSOLVE_VENV); without it only fenics_active is charted.
 
     .venv/bin/python benchmarks/work_precision.py [--quick] [--replot] [--only fenics|ngsolve]
+        [--methods ...] [--problems ...]
+
+``--problems`` runs those problems alone (both codes unless ``--only``) and keeps the other
+problems' rows of the last run. The linear problems run C0-IP as its linear response
+(`problem.ShellProblem`'s ``linear``, from the validation functions), since stop 29.
 """
 
 import argparse
@@ -160,12 +165,13 @@ def slit_rings(n: int) -> int:
     return max(2, round(0.16 * n))
 
 
-def run_fenics(plan, say, methods):
-    """Rows of every method in ``methods``: the full run uses each method's own plan."""
+def run_fenics(plan, say, methods, problems=PROBLEMS):
+    """Rows of every method in ``methods`` on ``problems``: the full run uses each method's
+    own plan."""
     rows = []
     for method in methods:
         own = METHOD_PLANS.get(method, plan) if plan is FENICS_PLAN else plan
-        rows += _run_method(own, say, method)
+        rows += _run_method(_select(own, problems), say, method)
     return rows
 
 
@@ -318,6 +324,13 @@ def main():
         default=list(FENICS_METHODS),
         help="fenics_active methods to run (with --only fenics the others' rows are kept)",
     )
+    parser.add_argument(
+        "--problems",
+        nargs="+",
+        choices=PROBLEMS,
+        default=list(PROBLEMS),
+        help="problems to run (the other problems' rows of the last run are kept)",
+    )
     args, _ = parser.parse_known_args()
     if args.replot:
         return replot()
@@ -325,10 +338,12 @@ def main():
     say = solvers.root_print(comm)
     rows = []
     if args.only != "fenics" and comm.rank == 0:
-        rows += run_ngsolve(QUICK_NGSOLVE if args.quick else NGSOLVE_PLAN, say)
+        plan = _select(QUICK_NGSOLVE if args.quick else NGSOLVE_PLAN, args.problems)
+        rows += run_ngsolve(plan, say)
     if args.only != "ngsolve":
-        rows += run_fenics(QUICK_FENICS if args.quick else FENICS_PLAN, say, args.methods)
-    if args.only:  # keep the other rows of the last full run
+        plan = QUICK_FENICS if args.quick else FENICS_PLAN
+        rows += run_fenics(plan, say, args.methods, args.problems)
+    if args.only or len(args.problems) < len(PROBLEMS):  # keep the other rows of the last run
         rows = [r for r in _read() if not _rerun(r, args)] + rows
     io.write_csv(OUT / "work_precision.csv", [{k: r[k] for k in FIELDS} for r in rows], comm)
     if comm.rank == 0:
@@ -336,11 +351,18 @@ def main():
         plot(rows)
 
 
+def _select(plan, problems):
+    """``plan`` restricted to ``problems``."""
+    return {p: degrees for p, degrees in plan.items() if p in problems}
+
+
 def _rerun(row, args):
     """Whether this run recomputes ``row`` (a row of the last run)."""
+    if row["problem"] not in args.problems:
+        return False
     if row["code"] == "ngsolve":
-        return args.only == "ngsolve"
-    return args.only == "fenics" and row["method"] in args.methods
+        return args.only != "fenics"
+    return args.only != "ngsolve" and row["method"] in args.methods
 
 
 def _read():

@@ -21,6 +21,13 @@ QUADRATURE = 4  # exact for the P2 mass terms, standard for P2 shells
 LINEAR = {"snes_type": "ksponly"}  # one Newton step from the reference: the linear response
 
 
+def _linear(method) -> dict:
+    """The keyword that makes a C0-IP problem of a linear case its linear response
+    (`problem.ShellProblem`'s ``linear``: the same step, a smaller kernel); none for HHJ."""
+    bending = method.get("bending") or defaults()["bending"]
+    return {"linear": True} if bending == "c0ip" else {}
+
+
 def _solve(problem, targets, control, stats, set_parameter=None, on_target=None):
     log = solvers.root_print(problem.mesh.comm)
     cont = problem.continuation(set_parameter=set_parameter, control=control, log=log)
@@ -319,6 +326,7 @@ def scordelis_problem(n: int, degree: int = 2, options=None, comm=None, **method
         degree=degree,
         quadrature_degree=2 * degree,
         **method,
+        **_linear(method),
         prefix="linear_",
         options={**LINEAR, **(options or {})},
     )
@@ -496,6 +504,7 @@ def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
         degree=degree,
         quadrature_degree=2 * degree,
         **method,
+        **_linear(method),
         prefix="linear_",
         options=LINEAR,
     )
@@ -543,6 +552,7 @@ def pinched_hemisphere_deflection(n: int, degree: int = 3, **method):
         degree=degree,
         quadrature_degree=2 * degree,
         **method,
+        **_linear(method),
         prefix="linear_",
         options=LINEAR,
     )
