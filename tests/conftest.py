@@ -25,3 +25,19 @@ def grid_surface(comm, shape, n=4, degree=1):
     )
     cells = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)]).astype(np.int64)
     return compat.create_surface_mesh(comm, cells, points), cells, points
+
+
+def killed_and_restarted(build, folder, targets):
+    """A continuation to ``targets`` three times: to the end; "killed" after the second
+    target with its checkpoint in ``folder``; restarted from that checkpoint to the end.
+    ``build(path)`` gives (problem, continuation) checkpointing at ``path`` (None: none).
+    Returns (the uninterrupted problem, the restarted one, the targets whose on_target the
+    restart ran)."""
+    straight, cont = build(None)
+    cont.run(targets)
+    _, cont = build(f"{folder}/run")
+    cont.run(targets[:2])
+    resumed, cont = build(f"{folder}/run")
+    seen = []
+    cont.run(targets, on_target=lambda s, _: seen.append(s), restart=True)
+    return straight, resumed, seen

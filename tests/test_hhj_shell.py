@@ -6,6 +6,7 @@ import dolfinx
 import numpy as np
 import pytest
 import ufl
+from conftest import killed_and_restarted
 from mpi4py import MPI
 from petsc4py import PETSc
 from test_variations import _jacobian_check
@@ -239,13 +240,7 @@ def test_a_continuation_restarts_from_u_alone_with_the_moment_recovered(comm, tm
         control = solvers.StepControl(initial=0.25, maximum=0.25)
         return shell, shell.continuation(set_torque, control, checkpoint=path)
 
-    straight, cont = plate(None)
-    cont.run(targets)
-    _, cont = plate(f"{folder}/plate")
-    cont.run(targets[:2])  # "killed" after the second target
-    resumed, cont = plate(f"{folder}/plate")
-    seen = []
-    cont.run(targets, on_target=lambda s, _: seen.append(s), restart=True)
+    straight, resumed, seen = killed_and_restarted(plate, folder, targets)
     assert seen == targets[2:]
 
     def gap(a, b, part):

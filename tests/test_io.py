@@ -5,6 +5,7 @@ import pathlib
 import h5py
 import numpy as np
 import pytest
+from conftest import killed_and_restarted
 from mpi4py import MPI
 
 from fenics_active import io, solvers
@@ -66,13 +67,7 @@ def test_a_continuation_restarts_from_its_checkpoint(comm, tmp_path_factory):
         set_dmu = lambda s: active.set(s * dmu)  # noqa: E731
         return problem, problem.continuation(set_dmu, control, checkpoint=path)
 
-    straight, cont = strip(None)
-    cont.run(targets)
-    _, cont = strip(f"{folder}/strip")
-    cont.run(targets[:2])  # "killed" after the second target
-    resumed, cont = strip(f"{folder}/strip")
-    seen = []
-    cont.run(targets, on_target=lambda s, _: seen.append(s), restart=True)
+    straight, resumed, seen = killed_and_restarted(strip, folder, targets)
     assert seen == targets[2:]
     difference = np.abs(resumed.u.x.array - straight.u.x.array).max()
     assert comm.allreduce(difference, op=MPI.MAX) <= 1e-12 * np.abs(straight.u.x.array).max()
