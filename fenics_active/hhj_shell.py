@@ -527,7 +527,7 @@ class HHJShell:
         exactly: one assembly of the compiled Jacobian (no new form) and one LU. The u rows
         are not touched. A checkpoint stores u by node only: σ's dofs are moments on edges
         and cells, which no node names (`checkpoint`); a restart rebuilds σ so, at the
-        parameter it was written at (tests/test_hhj_shell.py: the converged σ to 1e-10)."""
+        parameter it was written at (tests/test_hhj_shell.py: the converged σ to 3.4e-13)."""
         if self._held is None:
             _, dofs = self.W.sub(0).collapse()
             self._held = dolfinx.fem.dirichletbc(self.w, np.asarray(dofs, dtype=np.int32))

@@ -405,7 +405,7 @@ class ShellProblem:
     def _residual(self, N, md, vary=None):
         """The residual; with ``vary`` (a state) its variations, area and edge frames taken
         on ``vary``'s geometry while the stresses and edge jumps stay those of u
-        (`_reference_tangent`)."""
+        (`_tangent_at_rest`)."""
         s, st, v, ms = self.state, self.stresses, self.v, self.measures
         geo = vary or s
         reduced = self._membrane_md is not None
