@@ -66,7 +66,7 @@ t_start = time.perf_counter()
 # thickness 8 µm. The band is |y| < 30 µm on the ventral side, |x| < 200 µm, its edges
 # smoothed over 6 and 20 µm. The active moment's scale ζ_c is the one that would bend a flat
 # strip of the shell into a radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1. The ramp goes to
-# Δμ = 3 (h = 15 µm, 38,131 dofs: depth 20.2 µm, 700 s on 2 ranks; HHJ, 33,895 unknowns:
+# Δμ = 3 (h = 15 µm, 38,131 dofs: depth 20.15 µm, 136 s on 2 ranks; HHJ, 33,895 unknowns:
 # 20.6 µm in 105 s, `benchmarks/furrow_methods.py`). `--quick` stops at Δμ = 1: its 30 µm
 # cells do not resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its C0-IP path folds back
 # (load control stalls there), a mesh artefact that h = 15 does not show. Beyond Δμ ≈ 1.5
