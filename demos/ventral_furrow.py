@@ -68,11 +68,11 @@ t_start = time.perf_counter()
 # strip of the shell into a radius of B/6 (ζ_c = 6 (F1 + F2)/B) at Δμ = 1. The ramp goes to
 # Δμ = 3 (h = 15 µm, 38,131 dofs: depth 20.15 µm, 136 s on 2 ranks; HHJ, 33,895 unknowns:
 # 20.6 µm, 105 s on stop 27's slower machine, `benchmarks/furrow_methods.py`). `--quick`
-# stops at Δμ = 1: its 30 µm cells do not resolve the band's 6 µm edges, and past Δμ ≈ 1.02 its C0-IP path folds back
-# (load control stalls there), a mesh artefact that h = 15 does not show. Beyond Δμ ≈ 1.5
-# the depth is a number of the mesh (the band bends to radii below its thickness, and 30 /
-# 15 / 10 µm cells give 18.9 / 18.0 / 16.9 µm at Δμ = 2.25 by HHJ); up to Δμ ≈ 1 meshes and
-# bending methods agree to 2 %.
+# stops at Δμ = 1: its 30 µm cells do not resolve the band's 6 µm edges, and past Δμ ≈ 1.02
+# its C0-IP path folds back (load control stalls there), a mesh artefact that h = 15 does
+# not show. Beyond Δμ ≈ 1.5 the depth is a number of the mesh (the band bends to radii
+# below its thickness, and 30 / 15 / 10 µm cells give 18.9 / 18.0 / 16.9 µm at Δμ = 2.25 by
+# HHJ); up to Δμ ≈ 1 meshes and bending methods agree to 2 %.
 #
 # A closed surface has no edges: six pinned displacement components at the poles and on the
 # dorsal side remove the rigid motions (they carry no load: the active stresses and the
