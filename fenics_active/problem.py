@@ -272,9 +272,8 @@ class ShellProblem:
         self.constraints = [c.bind(self.state, self.measures.dx) for c in constraints]
         for c in self.constraints:
             self.residual += c.work(self.state, self.v)
-        factorisation = {"pc_type": "cholesky"} if self.symmetric_jacobian() else {}
         one_step = {"snes_type": "ksponly"} if self.linear else {}
-        options = {**factorisation, **(options or {}), **one_step}
+        options = {**(options or {}), **one_step}
         self._options = dict(options)
         bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
         self.bcs = bcs
@@ -297,14 +296,16 @@ class ShellProblem:
             self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args, jacobian=tangent)
 
     def symmetric_jacobian(self) -> bool:
-        """Whether the Jacobian is the Hessian of an energy, so that MUMPS factorises it by
-        LDLᵀ (``pc_type cholesky``; ``options`` may say otherwise): a quasi-static problem
-        whose laws are all hyperelastic (`laws.base.Hyperelastic`), with the symmetrising
-        edge terms, whose loads are dead forces or line moments (the work M δφ of a moment
-        is the variation of M φ). The edge terms are then the variation of {m̄_μμ λ}(θ − θ0)
-        + β D/(2h) (θ − θ0)², the Regge membrane's operator and a volume constraint's
-        bordered system are symmetric too. LDLᵀ factorises the P3 pinched cylinder in
-        0.61–0.63 of LU's time (7,203 and 15,987 dofs)."""
+        """Whether the Jacobian is the Hessian of an energy: a quasi-static problem whose
+        laws are all hyperelastic (`laws.base.Hyperelastic`), with the symmetrising edge
+        terms, whose loads are dead forces or line moments (the work M δφ of a moment is the
+        variation of M φ). The edge terms are then the variation of {m̄_μμ λ}(θ − θ0) +
+        β D/(2h) (θ − θ0)², and the Regge membrane's operator is symmetric too (measured to
+        2.1e-16). Such a Jacobian may be factorised by MUMPS' LDLᵀ, ``options={"pc_type":
+        "cholesky"}``: 0.61–0.63 of LU's time on the P3 pinched cylinder (7,203 and 15,987
+        dofs). It is not the default: on 3 oversubscribed ranks the pinched cylinder's coarse
+        case once failed its only linear solve with it (validate-ranks, stop 29), and three
+        reruns did not fail again; LU has never failed there."""
         if self.state.dt is not None or not self.penalty.symmetric:
             return False
         dead = (SurfaceForce, LineForce, PointForce, LineMoment)

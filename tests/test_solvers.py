@@ -225,19 +225,19 @@ def test_an_unknown_predictor_is_refused():
         solvers.StepControl(predictor="Tangent")
 
 
-def test_symmetric_jacobians_are_factorised_by_ldlt_and_give_the_same_answer(comm):
+def test_symmetric_jacobians_may_be_factorised_by_ldlt_and_give_the_same_answer(comm):
     """A quasi-static Koiter shell under dead loads and line moments has the Hessian of an
     energy for its Jacobian (`ShellProblem.symmetric_jacobian`): measured on the rolled
-    24-cell strip (P2, Regge membrane, m = 1/2) symmetric to 2.1e-16 of its norm; it is
-    factorised by MUMPS' LDLᵀ, and LU gives the same displacements (8.5e-14 apart). An active law
-    (no energy) keeps LU."""
+    24-cell strip (P2, Regge membrane, m = 1/2) symmetric to 2.1e-16 of its norm; factorised
+    by MUMPS' LDLᵀ (``pc_type cholesky``, asked for) and by LU it gives the same
+    displacements (8.5e-14 apart). An active law (no energy) is not symmetric."""
     from fenics_active.laws import ActiveSurface
 
     L, b, t, E = (elastic.ROLLUP[k] for k in ("L", "b", "t", "E"))
     M_max = 2 * np.pi * (E * t**3 / 12) / L
     runs = {}
     for pc in ("cholesky", "lu"):
-        options = {} if pc == "cholesky" else {"pc_type": "lu"}
+        options = {"pc_type": pc}
         problem = elastic._cantilever(
             L, b, t, E, 24, LineMoment(flat.RIGHT, -M_max), options=options
         )

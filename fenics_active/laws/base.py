@@ -74,8 +74,8 @@ class CurvatureStiffening(Protocol):
 @runtime_checkable
 class Hyperelastic(Protocol):
     """A law whose stresses derive from an energy of its strains where ``hyperelastic()``
-    says so: its share of a quasi-static Jacobian is then symmetric (`problem.ShellProblem`
-    factorises such Jacobians by LDLᵀ)."""
+    says so: its share of a quasi-static Jacobian is then symmetric
+    (`problem.ShellProblem.symmetric_jacobian`; its linear response, ``linear=True``)."""
 
     def hyperelastic(self) -> bool: ...
 

@@ -24,8 +24,10 @@ class SolveReport:
 
     def line(self) -> str:
         state = "converged" if self.converged else f"DIVERGED ({reason_name(self.reason)})"
-        if not self.moved:
+        if not self.moved and self.converged:
             state = "did not move: no Newton step (the initial residual is exactly zero)"
+        elif not self.moved:  # e.g. a failed first linear solve
+            state += " before any Newton step"
         start = f" from |R0| = {self.history[0]:.2e}" if self.history else ""
         if self.abandoned:
             start += f" ({self.abandoned} of the iterations in an abandoned attempt)"
