@@ -191,11 +191,10 @@ class InteriorPenalty:
         t_raw, lam, angle = frame(cur)
         rest_angle = angle_between(state.rest.n, target(state.rest), tau0)
         g = cur if vary is None else vary.cur
-        if vary is not None:
-            t_raw, lam, _ = frame(g)
+        t_g, lam_g, angle_g = (t_raw, lam, angle) if vary is None else frame(g)
         mean_moment = None
         if moment is not None:
-            mean_moment = lam * _normal_moment(g, moment, ufl.cross(t_raw / lam, g.n), None)
+            mean_moment = lam_g * _normal_moment(g, moment, ufl.cross(t_g / lam_g, g.n), None)
         jump = angle - rest_angle
         rate = None
         if D_rate is not None:
@@ -203,7 +202,7 @@ class InteriorPenalty:
         h, a = self._sizes()
         penalties = [(D, jump, h), (D_rate, rate, h), (D_smooth, angle, a)]
         kink = _kink(jump, rate, angle, D, D_smooth)
-        varied = None if vary is None else (vary.u, frame(g)[2] - rest_angle)
+        varied = None if vary is None else (vary.u, angle_g - rest_angle)
         return self._terms(mean_moment, kink, u, v, penalties, varied) * ds
 
     def torque(self, state, torque, v, H, N, dS, H_rate=None):
