@@ -56,7 +56,7 @@ def scene(name):
         load = LineMoment(flat.RIGHT, -1.0)
         problem = elastic._cantilever(12.0, 1.0, 0.1, 1.2e6, 48, load, degree, bending="hhj")
         return problem, "roll-up strip, HHJ moments"
-    if name == "koiter-active-p2":
+    if name in ("koiter-active-p2", "koiter-active-hhj-p2"):
         surface = flat.rectangle(10.0, 1.0, 96, 1, order=1)
         amplitude = dolfinx.fem.Constant(surface.mesh, 0.0)
         laws = [
@@ -64,10 +64,19 @@ def scene(name):
             ActiveSurface(amplitude * elastic._band(surface.mesh, 4.0, 2.0), zeta_c=1.0),
         ]
         boundary = [Clamped(flat.LEFT), Symmetry(flat.BOTTOM, 1), Symmetry(flat.TOP, 1)]
-        from fenics_active.problem import ShellProblem
+        from fenics_active.problem import shell
 
-        problem = ShellProblem(surface, laws, boundary, 2, quadrature_degree=4, membrane="plain")
-        return problem, "active hinge"
+        bending = "hhj" if "hhj" in name else "c0ip"
+        problem = shell(
+            surface,
+            laws,
+            boundary=boundary,
+            degree=2,
+            quadrature_degree=4,
+            membrane="plain",
+            bending=bending,
+        )
+        return problem, "active hinge" + (", HHJ moments" if bending == "hhj" else "")
     if name == "koiter-arch-p2":
         return snapthrough.arch_problem(64)[0], "shallow arch, dead load"
     if name == "viscous-helfrich-p2":
@@ -83,6 +92,7 @@ PLAN = (
     "koiter-p3",
     "koiter-hhj-p2",
     "koiter-hhj-p3",
+    "koiter-active-hhj-p2",
 )
 
 

@@ -11,6 +11,7 @@ import contextlib
 import os
 import sys
 import tempfile
+import time
 
 import dolfinx
 import dolfinx.fem.petsc
@@ -164,7 +165,6 @@ def _module_busy(module: str) -> bool:
 def orphaned(c_file: str) -> bool:
     """Is the claim ``c_file`` left by a killed compilation (`ORPHAN_GRACE_S`)?"""
     import glob
-    import time
 
     if not os.path.exists(c_file) or os.path.exists(c_file + ".cached"):
         return False
@@ -256,6 +256,41 @@ class _ClaimWatch:
         return False
 
 
+# The form census (`benchmarks/form_census.py`): with FENICS_ACTIVE_FORM_LOG set to a file,
+# every compiled form and Expression appends a line to it, from rank 0 of its communicator:
+# module, "compiled" or "loaded" (from the cache), seconds, size of its C and who built it
+# (the pytest test, else the command line). FFCx 0.9's `get_cached_module` says which.
+FORM_LOG = os.environ.get("FENICS_ACTIVE_FORM_LOG")
+_seen_modules: list = []
+
+if FORM_LOG:
+    import ffcx.codegeneration.jit as _ffcx_jit
+
+    _get_cached_module = _ffcx_jit.get_cached_module
+
+    def _logged_get_cached_module(module_name, object_names, cache_dir, timeout):
+        found = _get_cached_module(module_name, object_names, cache_dir, timeout)
+        _seen_modules.append((module_name, found[0] is not None, str(cache_dir)))
+        return found
+
+    _ffcx_jit.get_cached_module = _logged_get_cached_module
+
+
+def _census(seconds: float, comm) -> None:
+    """One line per module the last build asked FFCx for (`FORM_LOG`)."""
+    seen = list(_seen_modules)
+    _seen_modules.clear()
+    if comm.rank != 0:
+        return
+    who = os.environ.get("PYTEST_CURRENT_TEST", "").split(" (")[0] or " ".join(sys.argv)
+    with open(FORM_LOG, "a") as log:
+        for module, hit, cache in seen:
+            c_file = os.path.join(cache, module + ".c")
+            size = os.path.getsize(c_file) if os.path.exists(c_file) else 0
+            kind = "loaded" if hit else "compiled"
+            log.write(f"{module}\t{kind}\t{seconds:.3f}\t{size}\t{who}\n")
+
+
 def _compile(build, comm):
     """``build()`` (a DOLFINx form or Expression) with the claim it may wait on watched: a
     claim left by a killed compilation is removed, named, and the build retried once. On
@@ -265,7 +300,12 @@ def _compile(build, comm):
         watch = _ClaimWatch()
         try:
             with _without_pass_note(), watch:
-                return build()
+                if not FORM_LOG:
+                    return build()
+                start = time.perf_counter()
+                built = build()
+                _census(time.perf_counter() - start, comm)
+                return built
         except RuntimeError as e:
             # DOLFINx fails every rank of a failed compilation at once; anything else is
             # not ours to handle (and may have been raised on one rank only)
