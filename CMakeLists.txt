@@ -137,11 +137,12 @@ add_test(NAME validate-plain
 # one is 2.5e-3 from the ring formula at R/t = 10). Left out: flat-elastic-dispersion, a flow
 # (C0-IP only). slit-annular at its full 16 x 100 is in since the mixed Newton iteration
 # (standard Newton diverged in its first load step)
+set(HHJ_CASE_LIST rollup-moment active-hinge end-shear slit-annular scordelis-lo
+    pinched-hemisphere pinched-cylinder thin-ring snap-arch stability-buckling normal-torque)
+string(REPLACE ";" " " HHJ_CASES "${HHJ_CASE_LIST}")  # one string, for bash -c below
 add_test(NAME validate-hhj
          COMMAND ${MPIEXEC} -n 2 ${CMAKE_SOURCE_DIR}/.venv/bin/fenics-active validate
-                 --bending hhj
-                 rollup-moment active-hinge end-shear slit-annular scordelis-lo pinched-hemisphere
-                 pinched-cylinder thin-ring snap-arch stability-buckling normal-torque
+                 --bending hhj ${HHJ_CASE_LIST}
                  --json ${CMAKE_BINARY_DIR}/validation-hhj.json
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
@@ -166,6 +167,14 @@ add_test(NAME validate-ranks
 # differ by at most 0.31 of it (1.1e-7 of the scale; compared at 1e-6 before it was measured)
 add_test(NAME validate-ranks-spectra
          COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/spectra-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --level coarse ${SPECTRA} --json ${RANKS_DIR}/spectra-$n.json > ${RANKS_DIR}/spectra-$n.log 2>&1; done; ${FA} compare --rtol 1e-9 ${RANKS_DIR}/spectra-1.json ${RANKS_DIR}/spectra-2.json ${RANKS_DIR}/spectra-3.json"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# the HHJ shell's cases (those of validate-hhj) at their coarse level on 1, 2 and 3 ranks,
+# compared as above: its moments are unknowns of their own, factorised by MUMPS' LDLT
+# wherever its Jacobian is symmetric (`hhj_shell`), so this is also that factorisation on
+# three ranks; the same forms as validate-hhj
+add_test(NAME validate-ranks-hhj
+         COMMAND bash -c "mkdir -p ${RANKS_DIR} && rm -f ${RANKS_DIR}/hhj-*.json && for n in 1 2 3; do ${MPIEXEC} -n $n ${FA} validate --bending hhj --level coarse ${HHJ_CASES} --json ${RANKS_DIR}/hhj-$n.json > ${RANKS_DIR}/hhj-$n.log 2>&1; done; ${FA} compare --rtol 1e-9 ${RANKS_DIR}/hhj-1.json ${RANKS_DIR}/hhj-2.json ${RANKS_DIR}/hhj-3.json"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
 add_test(NAME ruff COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/ruff check ${CMAKE_SOURCE_DIR})

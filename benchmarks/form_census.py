@@ -112,8 +112,8 @@ def plot(table, order, total_s, total_mb):
     b.set_xlabel("generated C [MB]")
     b.legend()
     fig.suptitle(
-        f"where the compilation goes: {total_s / 60:.0f} min, {total_mb:.0f} MB of C "
-        f"({os.cpu_count()} cores)"
+        f"where the compilation goes: {total_s / 60:.0f} min of compiler time, "
+        f"{total_mb:.0f} MB of C ({os.cpu_count()} cores)"
     )
     fig.tight_layout()
     fig.savefig(OUT / "form_census.png", dpi=110)

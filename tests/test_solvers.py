@@ -101,7 +101,7 @@ def test_a_solve_that_does_not_move_says_so(comm):
     problem.set_load_factor(0.0)  # u = 0 is the exact solution
     report = problem.solve()
     assert report.converged and not report.moved
-    assert "did not move" in report.line()
+    assert "did not move" in report.line() and not report.linear
     problem.set_load_factor(1.0)
     report = problem.solve()
     assert report.converged and report.moved and report.iterations >= 1
@@ -299,6 +299,8 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
         w.append(problem.evaluate(scene.probe)[2])
     assert abs(w[1] - w[0]) <= 1e-12 * abs(w[0])
     assert reports[1].iterations == 1
+    for report in reports:  # both ksponly: the line says |R| is not the linear solve's error
+        assert report.linear and report.line().startswith("linear response: one step")
     with pytest.raises(ValueError, match="stress-free reference"):
         ShellProblem(
             scene.surface, [HookeanShell.koiter(c["E"], c["nu"], c["t"])], scene.boundary,

@@ -323,4 +323,5 @@ class NewtonSolver:
             moved=iterations + abandoned > 0,
             abandoned=abandoned,
             jacobians=self._jacobians if self.reuse is not None else None,
+            linear=self.snes.getType() == "ksponly",
         )

@@ -21,6 +21,7 @@ class SolveReport:
     moved: bool = True  # False: the initial state was already a solution, no step taken
     abandoned: int = 0  # iterations of attempts given up and started again (`NewtonSolver`)
     jacobians: int | None = None  # Jacobians assembled (None: one per iteration)
+    linear: bool = False  # one step from the reference (SNES ksponly): the linear response
 
     def line(self) -> str:
         state = "converged" if self.converged else f"DIVERGED ({reason_name(self.reason)})"
@@ -29,6 +30,15 @@ class SolveReport:
         elif not self.moved:  # e.g. a failed first linear solve
             state += " before any Newton step"
         start = f" from |R0| = {self.history[0]:.2e}" if self.history else ""
+        if self.linear and self.moved:
+            # |R| is the nonlinear residual at the linear solution: the model's nonlinearity
+            # (large on a thin shell under point loads), not an error of the linear solve
+            state = "linear response" + ("" if self.converged else f" {state}")
+            return (
+                f"{state}: one step from the reference{start}; the nonlinear residual at it "
+                f"|R| = {self.residual:.3e} measures the model's nonlinearity, not the "
+                f"solve; {self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"
+            )
         if self.abandoned:
             start += f" ({self.abandoned} of the iterations in an abandoned attempt)"
         return (
