@@ -17,7 +17,8 @@ For every scene of the plan, in a child process whose JIT cache is empty
   divided by the cells (interior-facet and boundary terms included), and the rate in
   GFlop/s the cell kernel's count implies.
 
-Writes ``benchmarks/results/cost.csv`` and ``cost.png``, with the machine's load.
+Adds its rows to ``benchmarks/results/cost.csv`` (``--fresh``: starts it again) and draws
+``cost.png`` from all of them, with the machine's load.
 
     .venv/bin/python benchmarks/cost.py [--scenes koiter-p2 ...] [--cflags "-O2 -g0"]
 """
@@ -290,7 +291,7 @@ def main():
     parser.add_argument("--child", default=None, help=argparse.SUPPRESS)
     parser.add_argument("--cold", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--warm", action="store_true", help=argparse.SUPPRESS)
-    parser.add_argument("--append", action="store_true", help="add rows to the existing CSV")
+    parser.add_argument("--fresh", action="store_true", help="replace the CSV's earlier rows")
     parser.add_argument("--replot", action="store_true", help="only redraw the PNG")
     args = parser.parse_args()
     if args.child:
@@ -298,7 +299,7 @@ def main():
     import csv
 
     path = OUT / "cost.csv"
-    keep = (args.append or args.replot) and path.exists()
+    keep = not args.fresh and path.exists()
     old = list(csv.DictReader(path.open())) if keep else []
     rows = [{k: _number(v) for k, v in r.items()} for r in old]
     if not args.replot:
