@@ -33,7 +33,6 @@ def builder(who: str) -> str:
         return who.removeprefix("tests/")
     words = [w for w in who.split() if not w.startswith("/") or w.endswith(".py")]
     words = [re.sub(r".*/(demos|benchmarks|scripts)/", r"\1/", w) for w in words]
-    words = [w.rsplit("/", 1)[-1] if w.endswith("fenics-active") else w for w in words]
     text = " ".join(w for w in words if w not in ("--out", "--json"))
     return text[:110]
 
@@ -74,7 +73,7 @@ def census(rows):
 def write(table, size, compile_s):
     OUT.mkdir(exist_ok=True)
     keys = ("compiled", "compiled_mb", "compile_s", "used", "exclusive_mb")
-    order = sorted(table, key=lambda w: (-table[w]["compile_s"], -table[w]["exclusive_mb"]))
+    order = sorted(table, key=lambda w: (-table[w]["compile_s"], -table[w]["exclusive_mb"], w))
     with open(OUT / "form_census.csv", "w", newline="") as f:
         out = csv.writer(f)
         out.writerow(("builder", *keys))
