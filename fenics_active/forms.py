@@ -21,7 +21,12 @@ mean diameter of the two cells. The first term is the work of the moment on the 
 curvature (consistency); the second makes the method symmetric for laws derived from an
 energy and vanishes at the exact solution (θ = θ0); the third is the penalty. Edges whose
 rotation is prescribed (clamped, symmetry planes) carry the same three terms with the
-prescribed normal in place of the missing neighbour.
+prescribed normal in place of the missing neighbour. Each side's m̄_μμ λ is written in its
+metric alone, r·m̄ adj(g) r/λ with r the rotated edge direction (`geometry.conormal_moment`):
+the same number as μ_i m̄^i_j μ^j λ with μ = t × n, but without the normal, whose second
+variation made the symmetrising term's Jacobian the largest part of the method's kernels
+(active hinge, P2, per edge: that part alone 3.7 → 2.7 × 10⁵ operations; the whole edge
+kernel 4.2 → 3.7 × 10⁵ and its C 4.9 → 4.1 MB).
 
 In time-dependent runs the penalty has up to three parts: β D/h_E (θ − θ0) δθ for laws with
 a rest surface, β (η_c + η_cb)/(Δt h_E) (θ − θ_ref) δθ on the kink's change over the step
@@ -71,10 +76,10 @@ import ufl
 from fenics_active.geometry import (
     angle_between,
     boundary_edge_rotation,
+    conormal_moment,
+    conormal_torque,
     edge_angle,
     edge_rotation_jump,
-    edge_stretch,
-    edge_tangent,
 )
 
 
@@ -104,18 +109,6 @@ def membrane_work_density(state, stresses, v):
     if stresses.tension is None:
         return None
     return ufl.inner(stresses.tension, ufl.derivative(state.cur.g, state.u, v)) / 2
-
-
-def _normal_moment(cur, moment, mu, side):
-    """m̄_μμ = m̄^i_j μ_i μ^j on one side of a facet (side: '+', '-' or None)."""
-    r = (lambda f: f(side)) if side else (lambda f: f)
-    e, dual, m = r(cur.e), r(cur.dual_basis()), r(moment)
-    return ufl.dot(e.T * mu, m * (dual.T * mu))
-
-
-def _conormal_torque(cur, torque, t, side):
-    """m_n·μ on one side of a facet, μ = t × n the deformed conormal from '+' into '-'."""
-    return ufl.dot(cur.e(side) * torque(side), ufl.cross(t, cur.n(side)))
 
 
 def _kink(jump, rate, angle, D, D_smooth):
@@ -154,17 +147,10 @@ class InteriorPenalty:
         """
         geo = vary or state
         g, u = geo.cur, state.u
-        t_raw = ufl.dot(ufl.grad(g.x)("+"), ufl.cross(N("+"), ufl.FacetNormal(state.mesh)("+")))
-        lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
-        t = edge_tangent(g, N)
-        mu_p, mu_m = ufl.cross(t, g.n("+")), -ufl.cross(t, g.n("-"))
         mean_moment = None
-        if moment is not None:
-            mean_moment = (
-                lam
-                * (_normal_moment(g, moment, mu_p, "+") + _normal_moment(g, moment, mu_m, "-"))
-                / 2
-            )
+        if moment is not None:  # {m̄_μμ λ}, each side in its own frame (`conormal_moment`)
+            side = conormal_moment(g, moment, N)
+            mean_moment = (side("+") + side("-")) / 2
         angle = edge_angle(state.cur, N)
         jump = angle - edge_angle(state.rest, N)
         rate = None if D_rate is None else angle - edge_angle(state.kink_ref, N)
@@ -183,18 +169,15 @@ class InteriorPenalty:
         cur, u = state.cur, state.u
         tau0 = ufl.cross(N, ufl.FacetNormal(state.mesh))
 
-        def frame(geom):  # the edge's stretch and the angle from n to the target about t
+        def frame_angle(geom):  # the angle from n to the target about the edge's tangent
             t_raw = ufl.dot(ufl.grad(geom.x), tau0)
-            lam = ufl.sqrt(ufl.dot(t_raw, t_raw))
-            return t_raw, lam, angle_between(geom.n, target(geom), t_raw / lam)
+            return angle_between(geom.n, target(geom), t_raw / ufl.sqrt(ufl.dot(t_raw, t_raw)))
 
-        t_raw, lam, angle = frame(cur)
+        angle = frame_angle(cur)
         rest_angle = angle_between(state.rest.n, target(state.rest), tau0)
         g = cur if vary is None else vary.cur
-        t_g, lam_g, angle_g = (t_raw, lam, angle) if vary is None else frame(g)
-        mean_moment = None
-        if moment is not None:
-            mean_moment = lam_g * _normal_moment(g, moment, ufl.cross(t_g / lam_g, g.n), None)
+        angle_g = angle if vary is None else frame_angle(g)
+        mean_moment = None if moment is None else conormal_moment(g, moment, N)
         jump = angle - rest_angle
         rate = None
         if D_rate is not None:
@@ -211,29 +194,27 @@ class InteriorPenalty:
         (`problem.ShellProblem.torque_scale`), ``H_rate`` that of its change over the step
         (`problem.ShellProblem.rate_torque_scale`)."""
         cur, u = state.cur, state.u
-        t = edge_tangent(cur, N)
-        mean = (_conormal_torque(cur, torque, t, "+") + _conormal_torque(cur, torque, t, "-")) / 2
+        side = conormal_torque(cur, torque, N)  # λ m_n·μ, μ out of each side's cell
+        mean = (side("+") - side("-")) / 2  # {m_n·μ λ} with μ from '+' into '-'
         jump = edge_rotation_jump(cur, N)
         elastic = jump - edge_rotation_jump(state.rest, N)
         rate = None if H_rate is None else jump - edge_rotation_jump(state.ref, N)
         h = (self.cell_diameter("+") + self.cell_diameter("-")) / 2
         penalties = [(H, elastic, h), (H_rate, rate, h)]
         measure = elastic if rate is None else rate
-        return self._terms(edge_stretch(cur, N) * mean, measure, u, v, penalties) * dS
+        return self._terms(mean, measure, u, v, penalties) * dS
 
     def torque_mirrored(self, state, torque, v, H, N, ds, H_rate=None):
         """The terms of `torque` on boundary edges in a symmetry plane, against the mirror
         image of the cell (module docstring), halved: the image turns by −ψ."""
         cur, u = state.cur, state.u
-        t = ufl.dot(ufl.grad(cur.x), ufl.cross(N, ufl.FacetNormal(state.mesh)))
-        stretch = ufl.sqrt(ufl.dot(t, t))
-        mean = ufl.dot(cur.e * torque, ufl.cross(t / stretch, cur.n))
+        mean = conormal_torque(cur, torque, N)  # λ m_n·μ, μ the outward conormal
         psi = boundary_edge_rotation(cur, N)
         elastic = -2 * (psi - boundary_edge_rotation(state.rest, N))
         rate = None if H_rate is None else -2 * (psi - boundary_edge_rotation(state.ref, N))
         penalties = [(H, elastic, self.cell_diameter), (H_rate, rate, self.cell_diameter)]
         measure = elastic if rate is None else rate
-        return self._terms(stretch * mean, measure, u, v, penalties) / 2 * ds
+        return self._terms(mean, measure, u, v, penalties) / 2 * ds
 
     def torque_terms(self, state, torque, v, H, N, dS, ds, boundary, H_rate=None):
         """`torque` on the interior edges and `torque_mirrored` on the ``boundary``

@@ -93,6 +93,41 @@ def edge_stretch(geom: SurfaceGeometry, reference_normal):
     return ufl.sqrt(ufl.dot(t, t))
 
 
+def edge_direction(geom: SurfaceGeometry, reference_normal):
+    """a = K τ_0: the reference edge tangent τ_0 = N × ν_0 of a cell's edge in the cell's
+    coordinates ξ (K = ∂ξ/∂X, the mesh's pseudo-inverse Jacobian; τ_0 lies in the cell's
+    tangent plane), so that the mapped tangent F τ_0 = e_i a^i and λ² = a^i g_ij a^j.
+    Unrestricted: each side of an interior edge sees its own a, and a⁻ = −a⁺ on a
+    consistently oriented mesh (the two cells run along their common edge in opposite
+    directions)."""
+    tau0 = ufl.cross(reference_normal, ufl.FacetNormal(geom.mesh))
+    return ufl.JacobianInverse(geom.mesh) * tau0
+
+
+def conormal_moment(geom: SurfaceGeometry, moment, reference_normal):
+    """λ m̄_μμ of one cell at its edge, in the metric alone: m̄_μμ = m̄^i_j μ_i μ^j with μ the
+    deformed conormal t × n and λ = |F τ_0| the edge's stretch (`edge_direction`).
+
+    With t = e_k a^k/λ and e_i·(e_k × n) = ε_ik = √g L_ik (L the 2×2 rotation by +90° of
+    `_LEVI_CIVITA`), μ_i = √g r_i/λ with r = L a, and μ^j = g^{jl} μ_l. Since det g g⁻¹ =
+    adj g, λ m̄_μμ = r·m̄ adj(g) r / λ: no normal, no cross product and no inverse metric,
+    which is what the edge's second variation (the Jacobian of the symmetrising term of
+    `forms.InteriorPenalty`) has to differentiate. Even in a, so either orientation of
+    the edge gives it. ``moment``: the matrix [i, j] = m̄^i_j."""
+    a = edge_direction(geom, reference_normal)
+    g = geom.g
+    adj = ufl.as_matrix(((g[1, 1], -g[0, 1]), (-g[1, 0], g[0, 0])))
+    r = _LEVI_CIVITA * a
+    return ufl.dot(r, moment * (adj * r)) / ufl.sqrt(ufl.dot(a, g * a))
+
+
+def conormal_torque(geom: SurfaceGeometry, torque, reference_normal):
+    """λ m_n·μ of one cell at its edge (μ = t × n, `conormal_moment`): m_n^i e_i·(F τ_0 × n)
+    = m_n^i ε_ik a^k = √g m_n·(L a). Odd in a: with each side's own a (`edge_direction`),
+    μ points out of the cell on either side. ``torque``: the vector m_n^i."""
+    return geom.sqrt_g * ufl.dot(torque, _LEVI_CIVITA * edge_direction(geom, reference_normal))
+
+
 def _rotation_in_edge_frame(F, c, t, stretch, n):
     """ψ = atan2(a, b + λ) of F c = b m + a t, m = t × n (`edge_rotation_jump`)."""
     Fc = ufl.dot(F, c)

@@ -5,14 +5,21 @@ Second order: C_k^k inside the cells, L2 error against the exact mean curvature 
 order 1 = degree - 1; the sphere superconverges). Both orders: the total curvature
 Σ_T ∫ C_k^k + Σ_E θ_E |E| against ∫ C_k^k dS (expected order 2 on closed surfaces; on the
 open cylinder sector the edges along its boundary carry no angle, which costs order 1).
+The edge terms' moment and torque in the metric alone equal their frame definitions.
 """
 
+import dolfinx
 import numpy as np
 import pytest
 import ufl
 
 from fenics_active import fields, meshes
-from fenics_active.geometry import SurfaceGeometry, edge_angle
+from fenics_active.geometry import (
+    SurfaceGeometry,
+    conormal_moment,
+    conormal_torque,
+    edge_angle,
+)
 from geometries import sphere, torus
 from geometries.curved import cylinder_sector
 
@@ -77,3 +84,39 @@ def test_curvature_converges(comm, name, order):
     if order == 2:
         assert _rate(sizes, pointwise) > 0.9
         assert pointwise[-1] < 0.03
+
+
+def _frame_definitions(geom, moment, torque, N, side):
+    """λ m̄_μμ and λ m_n·μ of one side of the edges from their definitions: t = F τ_0/λ with
+    that side's own τ_0 = N × ν_0, μ = t × n, μ_i = e_i·μ, μ^j = e^j·μ."""
+    tau0 = ufl.cross(N(side), ufl.FacetNormal(geom.mesh)(side))
+    T = ufl.dot(ufl.grad(geom.x)(side), tau0)
+    lam = ufl.sqrt(ufl.dot(T, T))
+    mu = ufl.cross(T / lam, geom.n(side))
+    m = moment(side)
+    normal_moment = ufl.dot(geom.e(side).T * mu, m * (geom.dual_basis()(side).T * mu))
+    return lam * normal_moment, lam * ufl.dot(geom.e(side) * torque(side), mu)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_edge_moment_and_torque_in_the_metric_are_their_frame_definitions(comm, order):
+    """`geometry.conormal_moment` and `conormal_torque` (no normal, no cross product) equal
+    λ μ_i m̄^i_j μ^j and λ m_n·μ, μ the deformed conormal, on both sides of the edges of a
+    kinked (order 1) and a curved (order 2) sphere, deformed, for a non-symmetric m̄."""
+    surface = sphere(radius=1.5, h=0.6, order=order, comm=comm)
+    mesh = surface.mesh
+    V = meshes.vector_space(mesh, 2)
+    u = dolfinx.fem.Function(V)
+    u.interpolate(lambda x: np.array([0.2 * np.sin(x[1]), 0.1 * x[0] * x[2], 0.3 * np.cos(x[0])]))
+    X = meshes.position(mesh)
+    geom = SurfaceGeometry(mesh, X + u)
+    moment = ufl.as_matrix(((1 + X[0], 0.3 * X[1]), (-0.7 + X[2], 2 - X[1] * X[0])))
+    torque = ufl.as_vector((0.5 + X[2], -1.2 * X[0]))
+    N, dS = meshes.reference_normal(mesh), ufl.dS(domain=mesh)
+    compact = conormal_moment(geom, moment, N), conormal_torque(geom, torque, N)
+    for side in "+-":
+        frames = _frame_definitions(geom, moment, torque, N, side)
+        for new, old in zip((c(side) for c in compact), frames, strict=True):
+            scale = fields.integral(old**2, mesh, dS)
+            assert scale > 1e-2
+            assert fields.integral((new - old) ** 2, mesh, dS) < 1e-24 * scale
