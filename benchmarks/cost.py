@@ -144,13 +144,15 @@ def _measure(name, cold):
         if part.empty():
             continue
         t1 = time.perf_counter()
-        source = _source(ffcx.compiler.compile_ufl_objects([part], options=options))
+        with compat.summed_contraction():
+            source = _source(ffcx.compiler.compile_ufl_objects([part], options=options))
         ffcx_s += time.perf_counter() - t1
         sizes[itype] = len(source)
         kernels = re.findall(r"void (tabulate_tensor_integral_\w+)\(", source)
         counts[itype] = sum(flops(source, k) for k in kernels)
     t1 = time.perf_counter()
-    residual = ffcx.compiler.compile_ufl_objects([problem.residual], options=options)
+    with compat.summed_contraction():
+        residual = ffcx.compiler.compile_ufl_objects([problem.residual], options=options)
     residual_source = _source(residual)
     ffcx_s += time.perf_counter() - t1
     mesh = problem.mesh

@@ -123,8 +123,13 @@ def _default_cflags() -> str:
     return _GCC_FLAGS if "gcc" in compiler else "-O1 -g0"
 
 
+# FFCx's key for a compiled form includes these flags: the define names the summed
+# contraction below (`summed_contraction`), so that kernels generated with it and without
+# it never share a cache entry. gcc ignores it.
+SUMMED_CONTRACTION_FLAG = "-DFENICS_ACTIVE_SUMMED_CONTRACTION=1"
+
 JIT_OPTIONS = {
-    "cffi_extra_compile_args": _default_cflags().split(),
+    "cffi_extra_compile_args": [*_default_cflags().split(), SUMMED_CONTRACTION_FLAG],
     # a process that finds another compiling the same form waits for it (DOLFINx's default,
     # 10 s, is shorter than one shell kernel takes to compile)
     "timeout": 1800,
@@ -299,7 +304,7 @@ def _compile(build, comm):
     for attempt in (0, 1):
         watch = _ClaimWatch()
         try:
-            with _without_pass_note(), watch:
+            with _without_pass_note(), watch, summed_contraction():
                 if not FORM_LOG:
                     return build()
                 start = time.perf_counter()
@@ -321,6 +326,82 @@ def _compile(build, comm):
                     file=sys.stderr,
                     flush=True,
                 )
+
+
+def _summed_licm(section, quadrature_rule):
+    """FFCx 0.9's loop-invariant code motion for a bilinear form's element tensor, with the
+    products that share a test factor summed before they meet it.
+
+    FFCx writes the element tensor of a block (a test and a trial component) as one
+    statement per monomial, A[i, j] += T_a[i] (f_ab T_b[j]), and its ``licm`` hoists each
+    f_ab T_b[j] into its own array temp[j]: (m + 1) n² multiply-adds for the m trial tables
+    T_b that meet one test table T_a, n the tables' length. Here the hoisted products that
+    meet the same test factor in the same entry are summed first, s[j] = Σ_b f_ab T_b[j]
+    (m n), and meet it once, A[i, j] += T_a[i] s[j] (n²), each sum in a loop nest of its
+    own (FFCx's single nest of every update, fed by all the sums, took gcc's register
+    allocator 5× longer on an edge kernel: 43 s against 7.5 s). The same sums in another
+    order: the element tensors agree to round-off (tests/test_platform.py). Measured on the
+    shell Jacobians: README, "What a run costs". Anything of another shape goes
+    to FFCx's own ``licm``."""
+    import ffcx.codegeneration.lnodes as L  # noqa: N812 (FFCx's own name for it)
+    import ffcx.codegeneration.optimizer as optimizer
+
+    outer = section.statements[0]
+    if (
+        len(section.statements) != 1
+        or L.depth(outer) != 2
+        or len(outer.body.statements) != 1
+        or not isinstance(outer.body.statements[0], L.ForRange)
+    ):
+        return _FFCX_LICM(section, quadrature_rule)
+    inner = outer.body.statements[0]
+    groups: dict = {}
+    for body in inner.body.statements:
+        for statement in optimizer.get_statements(body):
+            if not (isinstance(statement, L.AssignAdd) and isinstance(statement.rhs, L.Product)):
+                return _FFCX_LICM(section, quadrature_rule)
+            args = statement.rhs.args
+            varying = tuple(a for a in args if optimizer.check_dependency(a, inner.index))
+            hoisted = [a for a in args if not optimizer.check_dependency(a, inner.index)]
+            groups.setdefault((statement.lhs, varying), []).append(hoisted)
+    size = outer.end.value - outer.begin.value
+    statements = []
+    for n, ((lhs, varying), products) in enumerate(groups.items()):
+        terms = [L.float_product(p) for p in products]
+        temp = L.Symbol(f"temp_{n}", L.DataType.SCALAR)
+        value = L.Sum(terms) if len(terms) > 1 else terms[0]
+        update = L.AssignAdd(lhs, L.Product([*varying, L.ArrayAccess(temp, [outer.index])]))
+        statements += [
+            L.ArrayDecl(temp, size, [0]),
+            L.ForRange(*_range(outer), [L.Assign(L.ArrayAccess(temp, [outer.index]), value)]),
+            L.ForRange(*_range(outer), [L.ForRange(*_range(inner), [update])]),
+        ]
+    section.statements = statements
+    return section
+
+
+def _range(loop):
+    return loop.index, loop.begin, loop.end
+
+
+_FFCX_LICM = None
+
+
+@contextlib.contextmanager
+def summed_contraction():
+    """FFCx generates code with `_summed_licm` in place of its own ``licm`` meanwhile: around
+    every compilation of this module (whose forms' cache key carries
+    ``SUMMED_CONTRACTION_FLAG``), and where a benchmark generates code itself."""
+    global _FFCX_LICM
+    import ffcx.codegeneration.optimizer as optimizer
+
+    if _FFCX_LICM is None:
+        _FFCX_LICM = optimizer.licm
+    optimizer.licm = _summed_licm
+    try:
+        yield
+    finally:
+        optimizer.licm = _FFCX_LICM
 
 
 _PASS_NOTE = b"cc1: note: disable pass rtl-combine"

@@ -163,3 +163,47 @@ def test_a_compilation_waiting_on_a_killed_claim_takes_it_over(comm, tmp_path_fa
     assert os.path.exists(claim + ".cached")
     value = comm.allreduce(dolfinx.fem.assemble_scalar(compiled))
     assert abs(value - comm.allreduce(dolfinx.fem.assemble_scalar(compat.form(a)))) < 1e-14
+
+
+def _contraction_form(comm):
+    """A bilinear form in which each test derivative meets several trial derivatives under
+    coefficient factors, in cells and across interior facets (the structure of the shell
+    Jacobians, small)."""
+    mesh = dolfinx.mesh.create_unit_square(comm, 4, 3)
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", 2, (2,)))
+    f = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("Lagrange", 1)))
+    f.interpolate(lambda x: 1 + x[0] ** 2 + 0.3 * x[1])
+    u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
+    K = ufl.as_matrix([[f, f**2], [1 - f, 2 * f]])
+    cell = ufl.inner(K * ufl.grad(u[0]) + f * ufl.grad(u[1]), ufl.grad(v[0]) + ufl.grad(v[1]))
+    edge = ufl.inner(ufl.jump(ufl.grad(u)), ufl.avg(f) * ufl.jump(ufl.grad(v)))
+    return cell * ufl.dx + edge * ufl.dS
+
+
+def test_summed_contraction_same_matrix_fewer_products(comm):
+    """compat's forms sum the products that meet one test factor before they meet it
+    (`compat._summed_licm`): the same element tensors to round-off as FFCx's own code, from
+    fewer multiply-adds in the element-tensor loops."""
+    import contextlib
+    import re
+
+    import ffcx.compiler
+    import ffcx.options
+    from dolfinx.fem.petsc import assemble_matrix
+
+    from fenics_active import compat
+
+    a = _contraction_form(comm)
+    ours, ffcx_own = (assemble_matrix(form) for form in (compat.form(a), dolfinx.fem.form(a)))
+    for A in (ours, ffcx_own):
+        A.assemble()
+    ours.axpy(-1.0, ffcx_own)
+    assert ours.norm() < 1e-13 * ffcx_own.norm()
+
+    def updates(summed):
+        context = compat.summed_contraction() if summed else contextlib.nullcontext()
+        with context:
+            _, code = ffcx.compiler.compile_ufl_objects([a], options=ffcx.options.get_options())
+        return len(re.findall(r"\bA\[[^\]]*\] \+=", code))
+
+    assert updates(True) < 0.6 * updates(False)
