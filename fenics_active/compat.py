@@ -393,8 +393,13 @@ def summed_contraction():
     every compilation of this module (whose forms' cache key carries
     ``SUMMED_CONTRACTION_FLAG``), and where a benchmark generates code itself."""
     global _FFCX_LICM
+    import ffcx
     import ffcx.codegeneration.optimizer as optimizer
 
+    needed = ("licm", "get_statements", "check_dependency")
+    if not ffcx.__version__.startswith("0.9.") or not all(hasattr(optimizer, n) for n in needed):
+        yield  # another FFCx: its own code generation (the shapes above are 0.9's)
+        return
     if _FFCX_LICM is None:
         _FFCX_LICM = optimizer.licm
     optimizer.licm = _summed_licm

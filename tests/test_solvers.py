@@ -268,7 +268,9 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
     """``linear=True`` (`ShellProblem._tangent_at_rest`): one Newton step from u = 0 with J₀,
     built without the terms that vanish at a stress-free reference. On the curved pinched
     cylinder (P2, Regge, second-order geometry: C0 and θ0 nonzero, symmetry and diaphragm
-    edges) J₀ is the Jacobian at u = 0 to round-off (measured: bit for bit, P3 too) and
+    edges) J₀ is the Jacobian at u = 0 to round-off (measured: bit for bit, P3 too, until
+    `compat`'s summed contraction sums the two kernels' products in their own orders: 2.7e-23
+    of the norm at P2) and
     the step gives the same deflection. Measured on P3 16 × 16: 483 against 729 µs per
     cell, the solve 0.45 against 0.56 s. Refused where the reference is not stress-free or
     a load has a stiffness."""
