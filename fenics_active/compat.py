@@ -402,11 +402,11 @@ def summed_contraction():
         return
     if _FFCX_LICM is None:
         _FFCX_LICM = optimizer.licm
-    optimizer.licm = _summed_licm
+    previous, optimizer.licm = optimizer.licm, _summed_licm
     try:
         yield
     finally:
-        optimizer.licm = _FFCX_LICM
+        optimizer.licm = previous  # nested uses keep the outer one's
 
 
 _PASS_NOTE = b"cc1: note: disable pass rtl-combine"
