@@ -15,7 +15,8 @@ quantity against its exact or published value, the solve wall time and the dofs.
 * slit-annular (N2): u_z at R = 6 and 10 on the loaded lip against 13.891, 17.528 (the larger
   relative error); mesh n: cells around the annulus, `slit_rings(n)` across it.
 
-Solve time excludes JIT and setup: for fenics_active the sum of the SNES solve times
+Solve time excludes JIT and setup (the linear problems: the fastest of `REPEAT` solves, by
+both codes): for fenics_active the sum of the SNES solve times
 (SolveReport.wall_s) over the continuation, after one unrecorded warm-up run of each
 problem and degree on its coarsest mesh; for NGSolve the Newton loop after a warm-up
 assembly (see the anchor's docstring). Threads: OMP/OPENBLAS_NUM_THREADS=1 and
@@ -39,6 +40,10 @@ benchmarks/anchors/ngsolve_env.sh ($NGSOLVE_VENV); without it only fenics_active
 
     .venv/bin/python benchmarks/work_precision.py [--quick] [--replot] [--only fenics|ngsolve]
         [--methods ...] [--problems ...]
+
+fenics_active methods: "c0ip" (plain membrane strain), "c0ip-regge" (Regge-interpolated),
+"hhj" (`hhj_shell`), and on the linear problems "c0ip-reduced" (plain, quadrature degree
+2k − 2 and MUMPS' LDLᵀ: keywords a user sets, see FENICS_METHODS).
 
 ``--problems`` runs those problems alone (both codes unless ``--only``) and keeps the other
 problems' rows of the last run. The linear problems run C0-IP as its linear response
@@ -89,13 +94,27 @@ FENICS_METHODS = {
     "c0ip": {"membrane": "plain"},
     "c0ip-regge": {"membrane": "regge"},
     "hhj": {"bending": "hhj"},  # hhj_shell.HHJShell, Regge membrane
+    # The linear problems' C0-IP on the at-rest energy's own rule, a user's choice of
+    # ShellProblem keywords: quadrature degree 2k - 2 (`REDUCED`), which integrates the
+    # at-rest energy exactly on flat affine cells (membrane strain of degree k - 1, squared),
+    # against the default 2k; no zero-energy mode is added (the free P3 cylinder patch keeps
+    # its six rigid modes, the seventh eigenvalue 4.5e-7 of the largest against 4.55e-7 on
+    # 3 x 3 cells; degree 2k - 3 under-integrates: the P3 pinched cylinder 4.6 % off on 16²
+    # cells, against 0.50 % at 2k - 2 and 0.59 % at 2k), and MUMPS' LDLT
+    # (`ShellProblem.symmetric_jacobian`)
+    "c0ip-reduced": {"membrane": "plain", "options": {"pc_type": "cholesky"}},
 }
+REDUCED = {"c0ip-reduced"}  # methods whose quadrature degree is 2k - 2
 METHOD_PLANS = {
     "c0ip-regge": {
         "scordelis-lo": {2: (8, 16, 24), 3: (4, 8, 16)},
         "pinched-cylinder": {2: (8, 16, 32), 3: (8, 16, 24)},
         "rollup": {2: (24, 48, 96)},
         "slit-annular": {2: (40, 60, 100)},
+    },
+    "c0ip-reduced": {  # linear problems only (the at-rest energy)
+        "scordelis-lo": {3: (4, 8, 16)},
+        "pinched-cylinder": {3: (8, 16, 24)},
     },
     "hhj": {
         "rollup": {2: (12, 24, 48), 3: (8, 16)},
@@ -112,6 +131,9 @@ QUICK_FENICS = {"rollup": {2: (24, 48)}, "scordelis-lo": {2: (8, 16)}}
 QUICK_NGSOLVE = {"rollup": {2: (8, 16)}, "scordelis-lo": {2: (8, 16)}}
 # orders 3 and 4 diverge in the first of 4 roll-up steps (so does the authors' notebook)
 NGSOLVE_STEPS = {("rollup", 3): 8, ("rollup", 4): 8}
+# the linear problems' solves take 0.01-4 s, and one timing of them varies by up to 1.6x
+# between windows: both codes solve each of them this many times and report the fastest
+REPEAT = {"scordelis-lo": 3, "pinched-cylinder": 3}
 # membrane strain of the anchor (its --membrane): both on the linear cylinders, where the
 # Regge-interpolated variant needs a workaround (see the anchor's docstring)
 NGSOLVE_MEMBRANES = {"scordelis-lo": ("plain", "regge"), "pinched-cylinder": ("plain", "regge")}
@@ -135,7 +157,9 @@ FIELDS = (
 
 def fenics_case(problem, n, degree, method="c0ip"):
     """(value, error, stats, load steps) of one fenics_active run (steps: accepted ones)."""
-    kw = FENICS_METHODS[method]
+    kw = dict(FENICS_METHODS[method])
+    if method in REDUCED:
+        kw["quadrature_degree"] = 2 * degree - 2
     if problem == "rollup":
         tips, stats = elastic.rollup_tips(n, degree, tangent=True, **kw)
         exact = elastic.rollup_exact(1.0)
@@ -171,6 +195,8 @@ def run_fenics(plan, say, methods, problems=PROBLEMS):
     rows = []
     for method in methods:
         own = METHOD_PLANS.get(method, plan) if plan is FENICS_PLAN else plan
+        if method in REDUCED:  # the linear problems alone
+            own = _select(own, METHOD_PLANS[method])
         rows += _run_method(_select(own, problems), say, method)
     return rows
 
@@ -182,7 +208,7 @@ def _run_method(plan, say, method):
             say(f"fenics_active {method} {problem} P{degree}: warm-up on mesh {meshes[0]}")
             fenics_case(problem, meshes[0], degree, method)
             for n in meshes:
-                value, err, stats, steps = fenics_case(problem, n, degree, method)
+                value, err, stats, steps = _fastest(problem, n, degree, method)
                 rows.append(
                     {
                         "code": "fenics_active",
@@ -205,6 +231,13 @@ def _run_method(plan, say, method):
     return rows
 
 
+def _fastest(problem, n, degree, method):
+    """`fenics_case`, run `REPEAT` times on a linear problem (once on the others): the
+    fastest run's row."""
+    runs = [fenics_case(problem, n, degree, method) for _ in range(REPEAT.get(problem, 1))]
+    return min(runs, key=lambda run: run[2].solve_s)
+
+
 def ngsolve_python():
     python = VENV / "bin" / "python"
     return python if python.exists() else None
@@ -225,6 +258,8 @@ def run_ngsolve(plan, say):
             for n, membrane in itertools.product(meshes, NGSOLVE_MEMBRANES.get(problem, (None,))):
                 cmd = [str(python), str(ANCHOR), "--problem", problem, "--order", str(order)]
                 cmd += ["--mesh", str(n)] + (["--membrane", membrane] if membrane else [])
+                if problem in REPEAT:
+                    cmd += ["--repeat", str(REPEAT[problem])]
                 if (problem, order) in NGSOLVE_STEPS:
                     cmd += ["--steps", str(NGSOLVE_STEPS[problem, order])]
                 try:

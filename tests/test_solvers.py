@@ -308,3 +308,35 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
             scene.surface, [HookeanShell.koiter(c["E"], c["nu"], c["t"])], scene.boundary,
             [FollowerPressure(1.0)], degree=2, linear=True,
         )  # fmt: skip
+
+
+def _global_dense(A):
+    """The whole of a (small) distributed PETSc matrix on every rank."""
+    lo, hi = A.getOwnershipRange()
+    rows = A.getValues(range(lo, hi), range(A.getSize()[1]))
+    return np.vstack(A.getComm().tompi4py().allgather(rows))
+
+
+def test_the_at_rest_energys_own_rule_adds_no_zero_energy_mode(comm):
+    """Quadrature degree 2k − 2 (the work-precision benchmark's "c0ip-reduced") integrates
+    the at-rest energy of P3 exactly on flat affine cells: the membrane strain has degree
+    k − 1, and its square 2k − 2. On the free curved cylinder patch (second-order geometry,
+    no conditions) J₀ keeps the six rigid motions as its only zero-energy modes, with the
+    seventh eigenvalue 8e-7 of the largest (8.1e-7 measured; degree 2k: 4.6e-7 on 3 × 3
+    cells). One degree fewer under-integrates: degree 3 gives the pinched cylinder 4.6 %
+    error on 16 × 16 cells against 0.50 % (benchmarks/work_precision.py, FENICS_METHODS)."""
+    c = elastic.PINCHED_CYLINDER
+    surface = elastic.cylinder_sector(
+        c["R"], c["L"] / 2, (0.0, np.pi / 2), 2, 2, order=2, comm=comm
+    )
+    problem = ShellProblem(
+        surface, [HookeanShell.koiter(c["E"], c["nu"], c["t"])], [], degree=3,
+        quadrature_degree=4, membrane="plain", options=elastic.LINEAR, linear=True,
+    )  # fmt: skip
+    A = problem.solver.A
+    problem.solver._assemble_jacobian(A)
+    K = _global_dense(A)
+    eigenvalues = np.linalg.eigvalsh(0.5 * (K + K.T)) / np.abs(K).max()
+    scale = eigenvalues.max()
+    assert np.sum(np.abs(eigenvalues) <= 1e-10 * scale) == 6
+    assert eigenvalues[6] >= 1e-7 * scale

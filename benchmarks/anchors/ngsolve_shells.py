@@ -348,6 +348,9 @@ def slit_annular(order, n, regge=True, steps=20):
 LINEAR_SCALE = 1e-5
 
 
+REPEAT = 1  # timed linear solves (``--repeat``): the fastest is reported
+
+
 def _linear(fes, a, f, regge):
     """The linear response: (solution, iterations, solve time). Plain membrane: one Newton
     step from the reference configuration, timed. With the Regge interpolation the tangent
@@ -355,18 +358,28 @@ def _linear(fes, a, f, regge):
     method runs to convergence under the load × `LINEAR_SCALE` (the response is linear to
     that order) and the solution is scaled back; the time reported is that of the first
     Newton step (assembly, symbolic and numeric factorisation, solve: what one linear solve
-    costs), not of the workaround's further iterations."""
+    costs), not of the workaround's further iterations. Solved `REPEAT` times from the
+    reference, the fastest time reported."""
+    best = None
+    for _ in range(REPEAT):
+        gf, its, wall = _linear_once(fes, a, f, regge)
+        best = wall if best is None else min(best, wall)
+    return gf, its, best
+
+
+def _linear_once(fes, a, f, regge):
     gf = ngs.GridFunction(fes)
     a.AssembleLinearization(gf.vec)
     if not regge:
         t0 = time.perf_counter()
         newton(a, gf, f, maxit=1, rtol=1.0)
         return gf, 1, time.perf_counter() - t0
-    f.vec.data *= LINEAR_SCALE
     steps = []
     # the energy norm of the increment has a round-off floor ~1e-4 of its largest value;
     # at 1e-3 the value has settled to ~1e-6 (measured)
+    f.vec.data *= LINEAR_SCALE
     its = newton(a, gf, f, rtol=1e-3, atol=0.0, maxit=20, steps=steps)
+    f.vec.data *= 1 / LINEAR_SCALE
     gf.vec.data *= 1 / LINEAR_SCALE
     return gf, its, steps[0]
 
@@ -458,12 +471,17 @@ def main():
     parser.add_argument("--mesh", type=int, default=16)
     parser.add_argument("--steps", type=int, help="load steps of the nonlinear strips")
     parser.add_argument(
+        "--repeat", type=int, default=1, help="linear problems: timed solves, the fastest kept"
+    )
+    parser.add_argument(
         "--membrane",
         choices=("regge", "plain"),
         help="membrane strain: Regge-interpolated or plain (default: regge for the "
         "nonlinear strips, plain for the linear cylinders; see the module docstring)",
     )
     args = parser.parse_args()
+    global REPEAT
+    REPEAT = max(1, args.repeat)
     keywords = {} if args.membrane is None else {"regge": args.membrane == "regge"}
     if args.steps:
         keywords["steps"] = args.steps

@@ -305,9 +305,11 @@ def _lip_displacement(problem):
     return at
 
 
-def scordelis_problem(n: int, degree: int = 2, options=None, comm=None, **method):
+def scordelis_problem(
+    n: int, degree: int = 2, options=None, comm=None, quadrature_degree=None, **method
+):
     """L1 on an n × n quarter as a linear `ShellProblem` (one Newton step from the
-    reference; ``options`` are added to SNES ksponly)."""
+    reference; ``options`` are added to SNES ksponly; ``quadrature_degree`` default 2k)."""
     R, length, t, E = 25.0, 50.0, 0.25, 4.32e8
     # φ from the crown (x = 0) to the free edge at 40°, y from the mid-section to a diaphragm
     surface = cylinder_sector(
@@ -324,7 +326,7 @@ def scordelis_problem(n: int, degree: int = 2, options=None, comm=None, **method
         boundary=boundary,
         loads=[SurfaceForce((0.0, 0.0, -90.0))],
         degree=degree,
-        quadrature_degree=2 * degree,
+        quadrature_degree=quadrature_degree or 2 * degree,
         **method,
         **_linear(method),
         prefix="linear_",
@@ -490,9 +492,11 @@ def cylinder_scene(n: int) -> Scene:
     )
 
 
-def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
-    """`cylinder_scene` by C0-IP cells of ``degree``: (radial deflection under the load,
-    RunStats)."""
+def pinched_cylinder_deflection(
+    n: int, degree: int = 3, options=None, quadrature_degree=None, **method
+):
+    """`cylinder_scene` by cells of ``degree``: (radial deflection under the load, RunStats);
+    ``options`` are added to SNES ksponly, ``quadrature_degree`` default 2k."""
     c = PINCHED_CYLINDER
     stats = RunStats()
     scene = cylinder_scene(n)
@@ -502,11 +506,11 @@ def pinched_cylinder_deflection(n: int, degree: int = 3, **method):
         boundary=scene.boundary,
         loads=scene.loads,
         degree=degree,
-        quadrature_degree=2 * degree,
+        quadrature_degree=quadrature_degree or 2 * degree,
         **method,
         **_linear(method),
         prefix="linear_",
-        options=LINEAR,
+        options={**LINEAR, **(options or {})},
     )
     _solve(problem, [1.0], solvers.StepControl(initial=1.0, predictor=False), stats)
     w = -problem.evaluate(scene.probe)[2]
