@@ -340,3 +340,41 @@ def test_the_at_rest_energys_own_rule_adds_no_zero_energy_mode(comm):
     scale = eigenvalues.max()
     assert np.sum(np.abs(eigenvalues) <= 1e-10 * scale) == 6
     assert eigenvalues[6] >= 1e-7 * scale
+
+
+def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, capfd):
+    """MUMPS failing to factorise the Jacobian (here forced: LDLᵀ under a 1 MB memory cap on
+    the P2 cylinder's 12² cells, INFOG(1) = −19) is a fact about the matrix, which a smaller
+    load step would not change: the solver factorises again by
+    `newton.ROBUST_FACTORISATION` (LU, more workspace, no cap), says so, keeps it for later
+    solves, and gives LU's answer. (Seen once without forcing: the HHJ pinched cylinder on
+    2 ranks, whose continuation then halved its step to 1e-4 and failed.)"""
+    from fenics_active.solvers import newton
+
+    c = elastic.PINCHED_CYLINDER
+    w = {}
+    for name, options in (("lu", {}), ("capped", {"pc_type": "cholesky", "mat_mumps_icntl_23": 1})):
+        scene = elastic.cylinder_scene(12)  # 1,875 dofs: over 1 MB on 2 ranks too
+        problem = ShellProblem(
+            scene.surface,
+            [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
+            scene.boundary,
+            scene.loads,
+            degree=2,
+            quadrature_degree=4,
+            options={**elastic.LINEAR, **options},
+            linear=True,
+        )  # fmt: skip  (the forms of the linear-response test above)
+        problem.set_load_factor(1.0)
+        report = problem.solve()
+        assert report.converged and report.iterations == 1
+        w[name] = problem.evaluate(scene.probe)[2]
+    said = capfd.readouterr().out
+    if comm.rank == 0:
+        assert "MUMPS could not factorise the Jacobian (cholesky: INFOG(1) = -19" in said
+    pc = problem.solver.snes.getKSP().getPC()
+    assert pc.getType() == newton.ROBUST_FACTORISATION["pc_type"]
+    assert abs(w["capped"] - w["lu"]) <= 1e-12 * abs(w["lu"])
+    problem.set_load_factor(0.5)  # a later solve keeps the robust factorisation, silently
+    assert problem.solve().converged
+    assert "MUMPS" not in capfd.readouterr().out

@@ -19,6 +19,11 @@ _NEWTON_TYPES = ("newtonls", "newtontr")  # whose small steps mean convergence
 # end-shear, slit-annular); where a first step lands far outside the linear range (16
 # lengths on a 2 × 1 plate) the mixed iterate went from 4.6e2 to 1.4e13 in one step
 MIXED_GROWTH = 10.0
+# after MUMPS fails to factorise a Jacobian: LU (LDLᵀ's pivoting of an indefinite matrix is
+# what overran its estimate where this was seen: HHJ's saddle point on 2 ranks, C0-IP on
+# 3), a workspace this many percent above MUMPS' estimate (its default: 20 or 30), and no
+# cap on its memory (ICNTL(23))
+ROBUST_FACTORISATION = {"pc_type": "lu", "mat_mumps_icntl_14": 100, "mat_mumps_icntl_23": 0}
 
 
 class CellOperator(Protocol):
@@ -100,6 +105,7 @@ class NewtonSolver:
         self.x = self.b.duplicate()
         self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
         self._factored = False  # whether the KSP holds a factorised Jacobian (`newton_step`)
+        self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
 
     def _take_reuse(self, options):
         """``options`` without "jacobian_reuse", which sets ``self.reuse`` (see the class)."""
@@ -286,14 +292,52 @@ class NewtonSolver:
             self._stale = True
         return reason
 
+    def _refactorise(self) -> bool:
+        """After a failed linear solve: whether it was MUMPS failing to factorise the
+        Jacobian (INFOG(1) < 0), which no smaller step would change (the continuation
+        would halve the step to nothing, as it did on the HHJ pinched cylinder on 2 ranks
+        once in a few dozen runs, INFOG unrecorded). If so, this and every later solve of
+        this solver factorise by `ROBUST_FACTORISATION`, which is said on rank 0; once
+        only."""
+        ksp = self.snes.getKSP()
+        pc = ksp.getPC()
+        if self._robust or pc.getType() not in ("lu", "cholesky"):
+            return False
+        if pc.getFactorSolverType() != "mumps":
+            return False
+        try:
+            info = [pc.getFactorMatrix().getMumpsInfog(i) for i in (1, 2)]
+        except PETSc.Error:
+            return False
+        if info[0] >= 0:
+            return False
+        self._robust = True
+        db = PETSc.Options()
+        for key, value in ROBUST_FACTORISATION.items():
+            db[self.prefix + key] = value
+        PETSc.Sys.Print(
+            f"  MUMPS could not factorise the Jacobian ({pc.getType()}: INFOG(1) = {info[0]}, "
+            f"INFOG(2) = {info[1]}): again with LU, 100 % more workspace and no memory cap, "
+            "for this solve and the later ones",
+            comm=self.snes.getComm(),
+        )
+        pc.reset()
+        ksp.setFromOptions()
+        return True
+
     def solve(self) -> SolveReport:
         t0 = time.perf_counter()
         self._jacobians = 0
         x = self._unknowns()
         mixed = [op for op in self.operators if op.mixed]
-        start = x.copy() if mixed or self.reuse is not None else None
+        start = x.copy()
         self._guard = bool(mixed)
         reason, abandoned = self._attempt(x), 0
+        diverged_linear = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+        if reason == diverged_linear and self._refactorise():
+            abandoned = self.snes.getIterationNumber()
+            start.copy(x)
+            reason = self._attempt(x)
         if reason <= 0 and self._refused:  # a kept Jacobian made |R| grow: a fresh one
             abandoned = self.snes.getIterationNumber()
             start.copy(x)
