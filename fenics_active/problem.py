@@ -180,7 +180,8 @@ class ShellProblem:
     degree`` integrates the plain membrane work with a lower rule (reduced integration):
     measured to delay P2's locking, not to cure it. ``linear=True``: the linear response
     about the (stress-free) mesh, one Newton step with the Jacobian at rest built from a
-    smaller kernel (`_tangent_at_rest`)."""
+    smaller kernel (`_tangent_at_rest`), factorised by MUMPS' LDLᵀ unless ``options`` say
+    otherwise (`symmetric_jacobian`)."""
 
     def __init__(
         self,
@@ -273,7 +274,8 @@ class ShellProblem:
         for c in self.constraints:
             self.residual += c.work(self.state, self.v)
         one_step = {"snes_type": "ksponly"} if self.linear else {}
-        options = {**(options or {}), **one_step}
+        ldlt = {"pc_type": "cholesky"} if self.linear else {}
+        options = {**ldlt, **(options or {}), **one_step}
         self._options = dict(options)
         bcs = [bc for b in self.boundary for bc in b.dirichlet(self.V, surface)]
         self.bcs = bcs
@@ -303,9 +305,11 @@ class ShellProblem:
         β D/(2h) (θ − θ0)², and the Regge membrane's operator is symmetric too (measured to
         2.1e-16). Such a Jacobian may be factorised by MUMPS' LDLᵀ, ``options={"pc_type":
         "cholesky"}``: 0.61–0.63 of LU's time on the P3 pinched cylinder (7,203 and 15,987
-        dofs). It is not the default: on 3 oversubscribed ranks the pinched cylinder's coarse
-        case once failed its only linear solve with it (validate-ranks, stop 29), and three
-        reruns did not fail again; LU has never failed there."""
+        dofs). It is the default of ``linear=True`` (one factorisation, the cost of a large
+        linear solve) since stop 33, when a factorisation that fails is done again by LU
+        (`solvers.newton.ROBUST_FACTORISATION`): LDLᵀ failed twice on 2–3 ranks in some
+        hundred runs (the coarse pinched cylinder, C0-IP at stop 29 and HHJ at stop 33),
+        never in serial. Nonlinear problems keep LU."""
         if self.state.dt is not None or not self.penalty.symmetric:
             return False
         dead = (SurfaceForce, LineForce, PointForce, LineMoment)

@@ -347,13 +347,14 @@ def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, 
     the P2 cylinder's 12² cells, INFOG(1) = −19) is a fact about the matrix, which a smaller
     load step would not change: the solver factorises again by
     `newton.ROBUST_FACTORISATION` (LU, more workspace, no cap), says so, keeps it for later
-    solves, and gives LU's answer. (Seen once without forcing: the HHJ pinched cylinder on
+    solves, and gives LDLᵀ's answer. (Seen once without forcing: the HHJ pinched cylinder on
     2 ranks, whose continuation then halved its step to 1e-4 and failed.)"""
     from fenics_active.solvers import newton
 
     c = elastic.PINCHED_CYLINDER
     w = {}
-    for name, options in (("lu", {}), ("capped", {"pc_type": "cholesky", "mat_mumps_icntl_23": 1})):
+    capped = {"mat_mumps_icntl_23": 1}
+    for name, options in (("ldlt", {}), ("capped", capped)):  # linear=True: LDLᵀ by default
         scene = elastic.cylinder_scene(12)  # 1,875 dofs: over 1 MB on 2 ranks too
         problem = ShellProblem(
             scene.surface,
@@ -364,8 +365,9 @@ def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, 
             quadrature_degree=4,
             options={**elastic.LINEAR, **options},
             linear=True,
-        )  # fmt: skip  (the forms of the linear-response test above)
+        )  # the forms of the linear-response test above
         problem.set_load_factor(1.0)
+        assert problem.solver.snes.getKSP().getPC().getType() == "cholesky"
         report = problem.solve()
         assert report.converged and report.iterations == 1
         w[name] = problem.evaluate(scene.probe)[2]
@@ -374,7 +376,7 @@ def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, 
         assert "MUMPS could not factorise the Jacobian (cholesky: INFOG(1) = -19" in said
     pc = problem.solver.snes.getKSP().getPC()
     assert pc.getType() == newton.ROBUST_FACTORISATION["pc_type"]
-    assert abs(w["capped"] - w["lu"]) <= 1e-12 * abs(w["lu"])
+    assert abs(w["capped"] - w["ldlt"]) <= 1e-12 * abs(w["ldlt"])
     problem.set_load_factor(0.5)  # a later solve keeps the robust factorisation, silently
     assert problem.solve().converged
     assert "MUMPS" not in capfd.readouterr().out
