@@ -9,9 +9,10 @@ memory of the process (summed over ranks; a maximum over its whole life, so it o
 within one run); MUMPS' own factor memory (INFOG(22), MB, charted); the answer −u_z at the
 mid free edge (the solvers must agree). Solvers:
 
-* ``mumps``: MUMPS LU (the project's default).
-* ``mumps-blr``: MUMPS with block low-rank compression (ICNTL(35) = 1, CNTL(7) = 1e-8) as
-  the preconditioner of GMRES to rtol 1e-10: an approximate factorisation, corrected by
+* ``mumps``: MUMPS LU (the default of nonlinear problems).
+* ``mumps-ldlt``: MUMPS' symmetric LDLᵀ (the default of ``linear=True`` since stop 33).
+* ``mumps-blr``: MUMPS LU with block low-rank compression (ICNTL(35) = 1, CNTL(7) = 1e-8)
+  as the preconditioner of GMRES to rtol 1e-10: an approximate factorisation, corrected by
   Krylov iterations.
 
 Writes ``benchmarks/results/scaling.csv`` (rows of earlier runs with other rank counts are
@@ -38,8 +39,10 @@ from fenics_active.validation import elastic
 
 OUT = pathlib.Path(__file__).parent / "results"
 SOLVERS = {
-    "mumps": {},
+    "mumps": {"pc_type": "lu"},
+    "mumps-ldlt": {"pc_type": "cholesky"},
     "mumps-blr": {
+        "pc_type": "lu",
         "ksp_type": "gmres",
         "ksp_rtol": 1e-10,
         "mat_mumps_icntl_35": 1,
@@ -96,7 +99,7 @@ def measure(n, solver):
         factor_mb = float(ksp.getPC().getFactorMatrix().getMumpsInfog(22))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     cells = problem.mesh.topology.index_map(2).size_global
-    return {
+    row = {
         "solver": solver,
         "ranks": comm.size,
         "n": n,
@@ -113,6 +116,11 @@ def measure(n, solver):
         "value": value,
         "load_1min": os.getloadavg()[0],
     }
+    # dropping the problem leaves its SNES, and so MUMPS' factor, alive (measured: +45 MB
+    # per 12,675-dof problem; 24 GB by the 1-rank sweep's 10th size, killed): free them
+    for obj in (s.snes, s.A, x, y):
+        obj.destroy()
+    return row
 
 
 def read_rows():
