@@ -264,6 +264,22 @@ def test_symmetric_jacobians_may_be_factorised_by_ldlt_and_give_the_same_answer(
     assert not active.symmetric_jacobian()
 
 
+def _p2_cylinder(scene, linear, options=None):
+    """The pinched cylinder's Koiter shell by P2 C0-IP (Regge membrane, quadrature degree 4),
+    one step (SNES ksponly) with ``options``."""
+    c = elastic.PINCHED_CYLINDER
+    return ShellProblem(
+        scene.surface,
+        [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
+        scene.boundary,
+        scene.loads,
+        degree=2,
+        quadrature_degree=4,
+        options={**elastic.LINEAR, **(options or {})},
+        linear=linear,
+    )
+
+
 def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm):
     """``linear=True`` (`ShellProblem._tangent_at_rest`): one Newton step from u = 0 with J₀,
     built without the terms that vanish at a stress-free reference. On the curved pinched
@@ -278,16 +294,7 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
     runs = {}
     for linear in (False, True):
         scene = elastic.cylinder_scene(4)
-        problem = ShellProblem(
-            scene.surface,
-            [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
-            scene.boundary,
-            scene.loads,
-            degree=2,
-            quadrature_degree=4,
-            options=elastic.LINEAR,
-            linear=linear,
-        )
+        problem = _p2_cylinder(scene, linear=linear)
         problem.solver._assemble_jacobian(problem.solver.A)
         runs[linear] = problem, problem.solver.A.copy()
     (nonlinear, J), (linear, J0) = runs[False], runs[True]
@@ -351,21 +358,11 @@ def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, 
     2 ranks, whose continuation then halved its step to 1e-4 and failed.)"""
     from fenics_active.solvers import newton
 
-    c = elastic.PINCHED_CYLINDER
     w = {}
     capped = {"mat_mumps_icntl_23": 1}
     for name, options in (("ldlt", {}), ("capped", capped)):  # linear=True: LDLᵀ by default
         scene = elastic.cylinder_scene(12)  # 1,875 dofs: over 1 MB on 2 ranks too
-        problem = ShellProblem(
-            scene.surface,
-            [HookeanShell.koiter(c["E"], c["nu"], c["t"])],
-            scene.boundary,
-            scene.loads,
-            degree=2,
-            quadrature_degree=4,
-            options={**elastic.LINEAR, **options},
-            linear=True,
-        )  # the forms of the linear-response test above
+        problem = _p2_cylinder(scene, linear=True, options=options)
         problem.set_load_factor(1.0)
         assert problem.solver.snes.getKSP().getPC().getType() == "cholesky"
         report = problem.solve()
