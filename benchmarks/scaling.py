@@ -117,7 +117,7 @@ def measure(n, solver):
         "load_1min": os.getloadavg()[0],
     }
     # dropping the problem leaves its SNES, and so MUMPS' factor, alive (measured: +45 MB
-    # per 12,675-dof problem; 24 GB by the 1-rank sweep's 10th size, killed): free them
+    # per 12,675-dof problem; 24 GB by the 1-rank sweep's 17th problem, killed): free them
     for obj in (s.snes, s.A, x, y):
         obj.destroy()
     return row

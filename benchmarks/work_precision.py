@@ -43,7 +43,7 @@ benchmarks/anchors/ngsolve_env.sh ($NGSOLVE_VENV); without it only fenics_active
 
 fenics_active methods: "c0ip" (plain membrane strain), "c0ip-regge" (Regge-interpolated),
 "hhj" (`hhj_shell`), and on the linear problems "c0ip-reduced" (plain, quadrature degree
-2k − 2 and MUMPS' LDLᵀ: keywords a user sets, see FENICS_METHODS).
+2k − 2: a keyword a user sets, see FENICS_METHODS; LDLᵀ, as every ``linear=True`` problem).
 
 ``--problems`` runs those problems alone (both codes unless ``--only``) and keeps the other
 problems' rows of the last run. The linear problems run C0-IP as its linear response
@@ -100,9 +100,9 @@ FENICS_METHODS = {
     # against the default 2k; no zero-energy mode is added (the free P3 cylinder patch keeps
     # its six rigid modes, the seventh eigenvalue 4.5e-7 of the largest against 4.55e-7 on
     # 3 x 3 cells; degree 2k - 3 under-integrates: the P3 pinched cylinder 4.6 % off on 16²
-    # cells, against 0.50 % at 2k - 2 and 0.59 % at 2k), and MUMPS' LDLT
-    # (`ShellProblem.symmetric_jacobian`)
-    "c0ip-reduced": {"membrane": "plain", "options": {"pc_type": "cholesky"}},
+    # cells, against 0.50 % at 2k - 2 and 0.59 % at 2k); factorised by MUMPS' LDLT, the
+    # default of linear=True since stop 33 (`ShellProblem.symmetric_jacobian`)
+    "c0ip-reduced": {"membrane": "plain"},
 }
 REDUCED = {"c0ip-reduced"}  # methods whose quadrature degree is 2k - 2
 METHOD_PLANS = {

@@ -19,10 +19,10 @@ _NEWTON_TYPES = ("newtonls", "newtontr")  # whose small steps mean convergence
 # end-shear, slit-annular); where a first step lands far outside the linear range (16
 # lengths on a 2 × 1 plate) the mixed iterate went from 4.6e2 to 1.4e13 in one step
 MIXED_GROWTH = 10.0
-# after MUMPS fails to factorise a Jacobian: LU (LDLᵀ's pivoting of an indefinite matrix is
-# what overran its estimate where this was seen: HHJ's saddle point on 2 ranks, C0-IP on
-# 3), a workspace this many percent above MUMPS' estimate (its default: 20 or 30), and no
-# cap on its memory (ICNTL(23))
+# after MUMPS fails to factorise a Jacobian: LU (the failures seen were LDLᵀ's, on 2–3
+# ranks: HHJ's saddle point and C0-IP's pinched cylinder; their INFOG was not recorded), a
+# workspace this many percent above MUMPS' estimate (its default: 20 or 30), and no cap on
+# its memory (ICNTL(23))
 ROBUST_FACTORISATION = {"pc_type": "lu", "mat_mumps_icntl_14": 100, "mat_mumps_icntl_23": 0}
 
 
@@ -317,8 +317,8 @@ class NewtonSolver:
             db[self.prefix + key] = value
         PETSc.Sys.Print(
             f"  MUMPS could not factorise the Jacobian ({pc.getType()}: INFOG(1) = {info[0]}, "
-            f"INFOG(2) = {info[1]}): again with LU, 100 % more workspace and no memory cap, "
-            "for this solve and the later ones",
+            f"INFOG(2) = {info[1]}): again with LU, {ROBUST_FACTORISATION['mat_mumps_icntl_14']} "
+            "% more workspace and no memory cap, for this solve and the later ones",
             comm=self.snes.getComm(),
         )
         pc.reset()
