@@ -116,10 +116,10 @@ def measure(n, solver):
         "value": value,
         "load_1min": os.getloadavg()[0],
     }
-    # dropping the problem leaves its SNES, and so MUMPS' factor, alive (measured: +45 MB
-    # per 12,675-dof problem; 24 GB by the 1-rank sweep's 17th problem, killed): free them
-    for obj in (s.snes, s.A, x, y):
+    # each size is on a new mesh, whose dropped objects no later solve releases: close
+    for obj in (x, y):
         obj.destroy()
+    problem.close()
     return row
 
 

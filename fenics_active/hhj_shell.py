@@ -110,13 +110,13 @@ from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
 from fenics_active.laws.base import CurvatureStiffening, Stresses, TorqueStiff, combine
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
-from fenics_active.problem import defaults, edge_stiffness
+from fenics_active.problem import Closes, defaults, edge_stiffness
 from fenics_active.regge import ReggeMembrane
 
 _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
 
 
-class HHJShell:
+class HHJShell(Closes):
     """The nonlinear HHJ Koiter shell on ``surface`` (a `meshes.Surface` of triangles).
 
     ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers (e.g.
@@ -479,7 +479,7 @@ class HHJShell:
 
     @property
     def _nodal(self):
-        return self._nodal_vector if self._points else None
+        return solvers.weakly(self._nodal_vector) if self._points else None  # `problem`
 
     def solve(self) -> solvers.SolveReport:
         return self.solver.solve()

@@ -168,7 +168,23 @@ def edge_stiffness(mesh, scales):
     return total
 
 
-class ShellProblem:
+class Closes:
+    """``close`` and ``with`` for a problem that owns a solver (`solvers.NewtonSolver.close`):
+    ``with shell(...) as problem:`` destroys its PETSc objects at the end of the block, on
+    every rank at the same point of the program."""
+
+    def close(self) -> None:
+        """Destroy the solver's PETSc objects now (collective)."""
+        self.solver.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class ShellProblem(Closes):
     """Displacement u in P``degree`` vectors on the surface.
 
     Defaults (`defaults`): for laws with an elastic membrane (E1, E2) ``degree=3`` and
@@ -288,7 +304,8 @@ class ShellProblem:
                 )
             )
         self._point = [p.nodal(self.V) for p in self.loads if hasattr(p, "nodal")]
-        nodal = self._nodal_vector if self._point else None
+        # weakly: the solver is the problem's own, and a cycle would outlive a `del`
+        nodal = solvers.weakly(self._nodal_vector) if self._point else None
         args = (prefix, options, nodal, self.operators)
         if self.constraints:
             self.solver = solvers.ConstrainedNewtonSolver(

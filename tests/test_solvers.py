@@ -377,3 +377,32 @@ def test_a_failed_factorisation_is_retried_by_lu_and_not_by_smaller_steps(comm, 
     problem.set_load_factor(0.5)  # a later solve keeps the robust factorisation, silently
     assert problem.solve().converged
     assert "MUMPS" not in capfd.readouterr().out
+
+
+def test_a_dropped_problem_frees_its_factorisation(comm):
+    """A process that builds problem after problem (a sweep) must not keep each one's MUMPS
+    factor. Two causes kept it (measured: +45 MB per 12,675-dof problem, a 1-rank sweep
+    killed at 24 GB): the SNES held its solver's bound methods in a dict owned by the C
+    object, a cycle Python's collector cannot see (`solvers.newton.weakly`), and petsc4py
+    ≥ 3.18 puts a dropped object into PETSc's garbage instead of destroying it. Now a
+    solver on one rank destroys its objects when it is dropped; on more ranks the next
+    solver or solve on the same mesh empties the garbage (`release_garbage`); ``with`` (or
+    `close`) destroys at once, also where the next problem is on a new mesh."""
+    scene = elastic.cylinder_scene(12)
+
+    def factor(problem):
+        problem.set_load_factor(1.0)
+        assert problem.solve().converged
+        return problem.solver.snes.getKSP().getPC().getFactorMatrix()
+
+    problem = _p2_cylinder(scene, linear=True)
+    F = factor(problem)
+    assert F.getRefCount() == 2  # the PC's and ours
+    del problem  # no cycle is left: freed by its reference count, without gc
+    if comm.size == 1:
+        assert F.getRefCount() == 1
+    with _p2_cylinder(scene, linear=True) as again:
+        assert F.getRefCount() == 1  # the dropped problem's PC is gone
+        G = factor(again)
+        assert G.getRefCount() == 2
+    assert G.getRefCount() == 1

@@ -38,7 +38,7 @@ from fenics_active.solvers.continuation import (
     StepControl,
     total_iterations,
 )
-from fenics_active.solvers.newton import NewtonSolver
+from fenics_active.solvers.newton import NewtonSolver, release_garbage, weakly
 from fenics_active.solvers.options import DEFAULT_OPTIONS, apply_options
 from fenics_active.solvers.report import SolveReport, root_print
 
@@ -60,6 +60,8 @@ __all__ = [
     "StepControl",
     "apply_options",
     "limit_points",
+    "release_garbage",
     "root_print",
     "total_iterations",
+    "weakly",
 ]

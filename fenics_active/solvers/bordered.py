@@ -17,6 +17,7 @@ The inner LU takes its options under the prefix ``PREFIX inner_``.
 from __future__ import annotations
 
 import abc
+import weakref
 
 import numpy as np
 import ufl
@@ -24,7 +25,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import compat
-from fenics_active.solvers.newton import NewtonSolver
+from fenics_active.solvers.newton import NewtonSolver, weakly
 from fenics_active.solvers.options import DEFAULT_OPTIONS, apply_options
 
 
@@ -59,19 +60,23 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
         self.inner.setOperators(self.A)
         self.inner.setFromOptions()
         shell = PETSc.Mat().createPython(
-            (self.X.getSizes(), self.X.getSizes()), self, comm=self.comm
+            (self.X.getSizes(), self.X.getSizes()), _BorderedMatrix(self), comm=self.comm
         )
         shell.setUp()
+        self.snes.destroy()  # the parent's, on the unbordered system
         self.snes = PETSc.SNES().create(self.comm)
         self.snes.setOptionsPrefix(prefix)
-        self.snes.setFunction(self._bordered_residual, self.Fbig)
-        self.snes.setJacobian(self._bordered_jacobian, shell, shell)
+        self.snes.setFunction(weakly(self._bordered_residual), self.Fbig)
+        self.snes.setJacobian(weakly(self._bordered_jacobian), shell, shell)
         self.snes.setFromOptions()
         self._watch_residuals()
         ksp = self.snes.getKSP()
         ksp.setType("preonly")
         ksp.getPC().setType("python")
         ksp.getPC().setPythonContext(_BorderedInverse(self))
+
+    def _owned(self) -> tuple[str, ...]:
+        return (*super()._owned(), "inner", "X", "Fbig")
 
     def _inner_options(self, prefix, options):
         merged = {**DEFAULT_OPTIONS, **(options or {})}
@@ -176,14 +181,25 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
         self._split(x)
 
 
+class _BorderedMatrix:
+    """The shell matrix's context: its solver's ``mult``, through a weak reference (the
+    matrix is the solver's own: `newton.weakly`)."""
+
+    def __init__(self, solver: BorderedNewtonSolver):
+        self.solver = weakref.ref(solver)
+
+    def mult(self, mat, x, y):
+        self.solver().mult(mat, x, y)
+
+
 class _BorderedInverse:
     """PCApply of the bordered Jacobian by block elimination (see the module docstring)."""
 
     def __init__(self, solver: BorderedNewtonSolver):
-        self.s = solver
+        self.solver = weakref.ref(solver)  # the PC is the solver's own (`newton.weakly`)
 
     def apply(self, pc, r, z):
-        s = self.s
+        s = self.solver()
         r_p = s._bcast_tail(r)
         ru, z1 = s.b.duplicate(), s.b.duplicate()
         ru.array[:] = r.array_r[: s.n_owned]

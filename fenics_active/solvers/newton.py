@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import weakref
 from typing import Protocol
 
 import numpy as np
@@ -24,6 +25,35 @@ MIXED_GROWTH = 10.0
 # workspace this many percent above MUMPS' estimate (its default: 20 or 30), and no cap on
 # its memory (ICNTL(23))
 ROBUST_FACTORISATION = {"pc_type": "lu", "mat_mumps_icntl_14": 100, "mat_mumps_icntl_23": 0}
+
+
+def weakly(method):
+    """``method`` as a PETSc callback that does not keep its object alive.
+
+    petsc4py keeps a callback in a dict owned by the C object, which Python's garbage
+    collector cannot traverse: a solver whose SNES holds its own bound methods is a cycle
+    that is never collected, and every dropped problem kept its SNES, its KSP and MUMPS'
+    factor (+45 MB per 12,675-dof problem, measured; tests/test_solvers.py). Through a weak
+    reference the solver is freed with its last Python reference, its SNES with it (on more
+    than one rank into PETSc's garbage, which `release_garbage` empties)."""
+    ref = weakref.WeakMethod(method)
+
+    def call(*args):
+        return ref()(*args)
+
+    return call
+
+
+def release_garbage(*comms) -> None:
+    """Destroy the PETSc objects on ``comms`` that Python has dropped (collective).
+
+    petsc4py (≥ 3.18) does not destroy an object with its last Python reference: it puts it
+    into its communicator's garbage, since destruction is collective and ranks may collect
+    in another order (measured on Debian 12's 3.18: 200 dropped vectors of 0.8 MB kept 153
+    MB). DOLFINx duplicates the communicator for a mesh and again for each index map, and
+    each has a garbage of its own: pass every one the objects were made on."""
+    for comm in comms:
+        PETSc.garbage_cleanup(comm)
 
 
 class CellOperator(Protocol):
@@ -48,7 +78,8 @@ class NewtonSolver:
 
     ``residual`` is a UFL form linear in the test function; the Jacobian is its Gateaux
     derivative (``ufl.derivative``), never an energy's Hessian. ``nodal_loads`` is an
-    optional callable returning a PETSc vector subtracted from the residual (point forces).
+    optional callable returning a new PETSc vector subtracted from the residual (point
+    forces; destroyed after use).
     ``operators`` add terms that are not UFL forms: objects with ``add_residual(local)``
     (into the owned and ghost entries, before the reverse scatter) and ``add_jacobian(A)``
     (after the assembler, leaving Dirichlet rows and columns alone), e.g.
@@ -93,19 +124,45 @@ class NewtonSolver:
         self.A = compat.create_matrix(self.J)
         self.nodal_loads = nodal_loads
         comm = V.mesh.comm
+        # the SNES and KSP are on the mesh's communicator, vectors and matrices on the
+        # index map's: `release_garbage` empties both after every solve
+        self.comms = (comm, V.dofmap.index_map.comm)
         self.dofs = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
         self.ranks = comm.size
         self._set_options({**DEFAULT_OPTIONS, **(options or {})})
+        release_garbage(*self.comms)  # e.g. an earlier problem's on the same mesh
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(prefix)
-        self.snes.setFunction(self._residual, self.b)
-        self.snes.setJacobian(self._jacobian, self.A)
+        self.snes.setFunction(weakly(self._residual), self.b)
+        self.snes.setJacobian(weakly(self._jacobian), self.A)
         self.snes.setFromOptions()
         self._watch_residuals()
         self.x = self.b.duplicate()
         self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
         self._factored = False  # whether the KSP holds a factorised Jacobian (`newton_step`)
         self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
+
+    def close(self) -> None:
+        """Destroy this solver's PETSc objects now (collective; the solver is unusable after,
+        and so are its matrices and vectors where a caller kept them).
+
+        A solver on one rank does so when it is dropped. On more ranks a dropped solver's
+        objects wait in PETSc's garbage, since the ranks may drop it at different moments
+        and destruction is collective; the next solve or solver on the same mesh empties it
+        (`release_garbage`). One on a new mesh does not: a parallel run that builds problem
+        after problem on new meshes closes each (``with`` on a problem, `problem.Closes`)."""
+        for name in self._owned():
+            obj = getattr(self, name, None)
+            if obj is not None:
+                obj.destroy()
+
+    def _owned(self) -> tuple[str, ...]:
+        """The attributes that hold the PETSc objects `close` destroys."""
+        return ("snes", "A", "b", "x", "_gap")
+
+    def __del__(self):
+        if getattr(self, "ranks", None) == 1 and not PETSc.Sys.isFinalized():
+            self.close()  # nothing collective to order between ranks (`close`)
 
     def _take_reuse(self, options):
         """``options`` without "jacobian_reuse", which sets ``self.reuse`` (see the class)."""
@@ -128,8 +185,11 @@ class NewtonSolver:
         self._history = []
         self.scale = None  # |R| that rtol refers to (None: |R_0|); see `Continuation`
         self._guard = False  # abandon a growing mixed attempt (`solve`)
-        self.snes.setMonitor(lambda snes, it, fnorm: self._history.append(float(fnorm)))
-        self.snes.setConvergenceTest(self._converged)
+        self.snes.setMonitor(weakly(self._record))
+        self.snes.setConvergenceTest(weakly(self._converged))
+
+    def _record(self, snes, it, fnorm):
+        self._history.append(float(fnorm))
 
     def _converged(self, snes, it, norms):
         """PETSc's tests, with rtol relative to ``scale`` when it is set: a predictor that
@@ -191,7 +251,9 @@ class NewtonSolver:
                 for op in self.operators:
                     op.add_residual(local.array)
         if self.nodal_loads is not None:
-            b.axpy(-1.0, self.nodal_loads())
+            loads = self.nodal_loads()
+            b.axpy(-1.0, loads)
+            loads.destroy()
         if self._misses_dirichlet_values(x):
             compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
@@ -247,6 +309,7 @@ class NewtonSolver:
         du = self.b.duplicate()
         ksp.solve(self.b, du)
         x.axpy(-1.0, du)
+        du.destroy()
         here = self.save()
         self._take(x)
         step = self.save()
@@ -354,6 +417,8 @@ class NewtonSolver:
                 for op in mixed:
                     op.suspended = False
         self._take(x)
+        start.destroy()
+        release_garbage(*self.comms)  # what this solve's callbacks dropped
         iterations = self.snes.getIterationNumber()
         return SolveReport(
             converged=reason > 0,
