@@ -59,13 +59,25 @@ is prescribed (Clamped, Symmetry) the edge term is kept, which imposes the norma
 term the angle from the reference normal: its work is then M times the edge's rotation, as in
 `loads.LineMoment`. On every other boundary edge σ_μμ = 0 and the term drops out.
 
+Up-down coupling (the Hookean moduli of class UD, label ``ElasticConstitutiveEquationtij``
+and ``ElasticConstitutiveEquationmij``): K1, K2 make a moment of the strain, K1 U + K2 tr(u)
+G⁻¹, which enters σ_a like an active moment (σ rows), and G1, G2 a tension of the curvature
+change, which enters the u rows at the curvature the moment carries, κ = 𝒞⁻¹(σ − σ_a)
+(`_MomentCurvature`): the HHJ curvature of cells and kinks together, where the cells' own
+curvature would miss the kinks. With G = K this is the derivative of
+Π = W_m + b(σ, u) − ½ (σ − K u) : 𝒞⁻¹ (σ − K u) − λ W_ext, with −½ (σ − K u) : 𝒞⁻¹ (σ − K u)
+the partial Legendre transform in κ of ½ F κ² + G u κ (in one dimension: its σ row gives
+σ = F κ + K u, its u row the tension E u + K (σ − K u)/F = E u + G κ). The default measure
+is then "mixed", the law's own (tests/test_hhj_shell.py: a pulled free sheet curls by the
+exact curvature, by either method, and the Jacobian against finite differences).
+
 Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
-shell (E1, E2, F1, F2, H1) with tensions, normal torques and moments of other laws that add
-no bending stiffness (ζ_c validated, case active-hinge; ζ_PC's P(C) would be taken from the
-cells' curvature, as `forms` takes every moment, and is not validated here; refused: ζ'_c
-and ζ̃_c, whose stiffness would see the cells' curvature and not the edge kinks, laws with
-a bending stiffness of their own such as Helfrich's κ, viscous laws, and the Hookean moduli
-beyond E1, E2, F1, F2, H1).
+shell (E1, E2, F1, F2, H1, G1, G2, K1, K2) with tensions, normal torques and moments of
+other laws that add no bending stiffness (ζ_c validated, case active-hinge; ζ_PC's P(C)
+would be taken from the cells' curvature, as `forms` takes every moment, and is not
+validated here; refused: ζ'_c and ζ̃_c, whose stiffness would see the cells' curvature and
+not the edge kinks, laws with a bending stiffness of their own such as Helfrich's κ, viscous
+laws, and the chiral and odd Hookean moduli G_C, K_C, H_C, H̄_C, E_PC, F_PC, H_PC).
 
 Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
 Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
@@ -93,6 +105,7 @@ much (4.56e-4 L); the anchor holds its long edges (u_y = 0), where it is exact.
 
 from __future__ import annotations
 
+import copy
 import numbers
 
 import basix
@@ -114,15 +127,46 @@ from fenics_active.problem import Closes, defaults, edge_stiffness
 from fenics_active.regge import ReggeMembrane
 
 _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
+# the Hookean moduli of the up-down coupling (class UD): K1, K2 a moment of the strain, G1, G2
+# a tension of the curvature change (module docstring)
+_STRAIN_MOMENT, _CURVATURE_TENSION = ("K1", "K2"), ("G1", "G2")
+
+
+def _part(law: HookeanShell, names) -> HookeanShell | None:
+    """``law`` with only its moduli among ``names`` (None if it has none), its symmetry
+    class kept (as `laws.HookeanShell.without_membrane`)."""
+    moduli = {k: v for k, v in law.moduli.items() if k in names}
+    if not moduli:
+        return None
+    part = copy.copy(law)
+    part.moduli = moduli
+    return part
+
+
+class _MomentCurvature:
+    """``state`` with the curvature change that the moment carries in place of the cells'
+    own: c_ij = e_i · 𝒞⁻¹(σ − σ_a) · e_j (``lowered``, e_i the reference tangents), the
+    inverse of `_cell_measure`'s ``rest.ambient``; κ_i^j = c_ik G^{kj}. For laws of the
+    curvature that must see the edge kinks too (G1, G2)."""
+
+    def __init__(self, state, lowered):
+        self._state, self._lowered = state, lowered
+        self.bending_strain = lowered * state.rest.g_inv
+
+    def __getattr__(self, name):
+        return getattr(self._state, name)
+
+    def lowered_bending_strain(self):
+        return self._lowered
 
 
 class HHJShell(Closes):
     """The nonlinear HHJ Koiter shell on ``surface`` (a `meshes.Surface` of triangles).
 
     ``laws``: one `laws.HookeanShell` with moduli E1, E2, F1, F2 given as numbers (e.g.
-    ``HookeanShell.koiter(E, nu, t)``) and optionally H1, and laws of tensions, normal
-    torques and moments that do not depend on the curvature (e.g. ``ActiveSurface(dmu,
-    zeta=..., zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
+    ``HookeanShell.koiter(E, nu, t)``) and optionally H1, G1, G2, K1, K2, and laws of
+    tensions, normal torques and moments that do not depend on the curvature (e.g.
+    ``ActiveSurface(dmu, zeta=..., zeta_c=...)``); ``boundary``: Clamped, SimplySupported,
     Symmetry, Pinned; ``loads``: SurfaceForce, LineForce, PointForce (dead) and LineMoment,
     all scaled by the load factor; ``membrane``: "regge" (default) or "plain"; ``measure``:
     "covariant" or "mixed" (module docstring; default: "mixed" where other laws supply a
@@ -144,9 +188,12 @@ class HHJShell(Closes):
         if measure not in (None, "covariant", "mixed"):
             raise ValueError(f"bending='hhj': measure 'covariant' or 'mixed', not {measure!r}")
         hookean, self.active = self._split(laws)
-        self._hookean = hookean
         self.moduli, torque = self._moduli(hookean)
+        self._hookean = _part(hookean, ("E1", "E2", "F1", "F2"))
         self.active += [torque] if torque is not None else []
+        strain_moment = _part(hookean, _STRAIN_MOMENT)
+        self.active += [strain_moment] if strain_moment is not None else []
+        self._curvature_tension = _part(hookean, _CURVATURE_TENSION)
         self._check(surface, degree, membrane, loads)
         self.mesh, self.surface, self.degree = surface.mesh, surface, degree
         self.boundary, self.loads = list(boundary), list(loads)
@@ -168,9 +215,8 @@ class HHJShell(Closes):
         self.state = ShellState(self.mesh, ufl.split(self.w)[0])
         self.N = meshes.reference_normal(self.mesh)
         self.other_stresses = self._other_stresses()
-        self.measure = measure or (
-            "mixed" if self.other_stresses.moment is not None else "covariant"
-        )
+        coupled = self.other_stresses.moment is not None or self._curvature_tension is not None
+        self.measure = measure or ("mixed" if coupled else "covariant")
         self._sigma_bcs = self._moment_bcs()
         self.bcs = self._displacement_bcs() + self._sigma_bcs
         self._held = None  # every displacement dof at its value (`recover_moment`)
@@ -226,13 +272,17 @@ class HHJShell(Closes):
     @staticmethod
     def _moduli(law):
         """(E1, E2, F1, F2 of the Hookean law, a `laws.HookeanShell` of its normal-torque
-        modulus H1 or None); other moduli are refused."""
-        moduli = dict(law.moduli)
+        modulus H1 or None); the up-down moduli G1, G2, K1, K2 are taken apart (`_part`),
+        other moduli are refused."""
+        moduli = {
+            k: v for k, v in law.moduli.items() if k not in _STRAIN_MOMENT + _CURVATURE_TENSION
+        }
         torque = {"H1": moduli.pop("H1")} if "H1" in moduli else None
         others = sorted(set(moduli) - {"E1", "E2", "F1", "F2"})
         if others:
             raise ValueError(
-                f"bending='hhj' has the moduli E1, E2, F1, F2, H1 only; got also {others}"
+                "bending='hhj' has the moduli E1, E2, F1, F2, H1, G1, G2, K1, K2 only; got "
+                f"also {others}"
             )
         for name in ("E1", "E2", "F1", "F2"):
             value = moduli.setdefault(name, 0.0)
@@ -380,6 +430,7 @@ class HHJShell(Closes):
         without either."""
         st = self.other_stresses
         st = Stresses(tension=st.tension, normal_torque=st.normal_torque)
+        st = st + Stresses(tension=self._moment_curvature_tension())
         v = self.displacement_of(ufl.TestFunction(self.W))
         density = internal_work_density(self.state, st, v)
         if density is None:
@@ -394,6 +445,20 @@ class HHJShell(Closes):
         return work + penalty.torque_terms(
             self.state, st.normal_torque, v, H, self.N, m.dS, m.ds, self.boundary
         )
+
+    def _moment_curvature_tension(self):
+        """t̄ of G1, G2 at the curvature change the moment carries, 𝒞⁻¹(σ − σ_a)
+        (`_MomentCurvature`), or None without them. σ is the curvature's HHJ representative,
+        cells and kinks together: with the cells' own curvature G would miss the kinks, as
+        the refused ζ'_c would."""
+        law = self._curvature_tension
+        if law is None:
+            return None
+        sigma = self.D * ufl.split(self.w)[1]
+        sigma_a = self._active_moment()
+        kappa = self._compliance(sigma if sigma_a is None else sigma - sigma_a)
+        e = self.state.rest.e
+        return law.stresses(_MomentCurvature(self.state, e.T * kappa * e)).tension
 
     def _compliance(self, sigma):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""
@@ -591,6 +656,8 @@ class HHJShell(Closes):
         dual basis (G → g with the covariant measure), the inverse of `_active_moment`'s
         map, so the whole moment, elastic and active."""
         tension = combine([self._hookean, *self.active], self.state).tension
+        coupled = self._moment_curvature_tension()
+        tension = coupled if tension is None else tension if coupled is None else tension + coupled
         rest = self.state.rest
         dual = rest.dual_basis()
         sigma = self.D * ufl.split(self.w)[1]

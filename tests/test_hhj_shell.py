@@ -12,11 +12,11 @@ from petsc4py import PETSc
 from test_variations import _jacobian_check
 
 from fenics_active import solvers
-from fenics_active.boundary import Clamped, SimplySupported, Symmetry
+from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
 from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
-from fenics_active.loads import FollowerPressure, LineMoment, SurfaceForce
+from fenics_active.loads import FollowerPressure, LineForce, LineMoment, SurfaceForce
 from fenics_active.problem import shell
 from fenics_active.validation import elastic
 from geometries import flat
@@ -270,7 +270,7 @@ def test_arclength_refuses_line_moments():
     "laws, keywords, message",
     [
         ([HookeanShell.koiter(E, NU, T)] * 2, {}, "one HookeanShell"),
-        ([HookeanShell(E1=1.0, F1=1.0, G1=0.5, H1=0.1)], {}, "G1"),
+        ([HookeanShell(E1=1.0, F1=1.0, G_C=0.5, K_C=0.5, symmetry="C")], {}, "G_C"),
         ([HookeanShell.koiter(E, NU, T)], {"degree": 1}, "degree >= 2"),
         ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
         ([HookeanShell.koiter(E, NU, T)], {"penalty": None}, "does not take"),
@@ -346,3 +346,67 @@ def test_output_writes_the_whole_moment_which_balances_the_end_moment(
         assert abs(abs(trace) / (0.25 * M) - 1) < (1e-3 if bending == "hhj" else 5e-3)
         largest = max(largest, np.abs(fields.evaluate(tension, (x, b / 2, 0.0))).max())
     assert largest > 1.0
+
+
+UD = {"E1": 2.0, "E2": 0.5, "F1": 0.02, "F2": 0.005, "G1": 0.05, "G2": 0.01, "K1": 0.08, "K2": 0.02}
+
+
+def _updown_state(m, P):
+    """The uniform state of a flat sheet with up-down coupling (`laws.HookeanShell`, class
+    UD) under the tension P along x, to first order: (u_xx, u_yy, c_xx, c_yy) from
+    t̄_xx = P, t̄_yy = 0, m̄_xx = m̄_yy = 0 of the linear law."""
+    E1, E2, F1, F2, G1, G2, K1, K2 = (
+        m[k] for k in ("E1", "E2", "F1", "F2", "G1", "G2", "K1", "K2")
+    )
+    A = np.array(
+        [
+            [E1 + E2, E2, G1 + G2, G2],
+            [E2, E1 + E2, G2, G1 + G2],
+            [K1 + K2, K2, F1 + F2, F2],
+            [K2, K1 + K2, F2, F1 + F2],
+        ]
+    )
+    return np.linalg.solve(A, [P, 0.0, 0.0, 0.0])
+
+
+def _updown_sheet(bending, P):
+    """A quarter of a free flat sheet (symmetry planes x = 0 and y = 0, one node held in z)
+    with the moduli `UD`, pulled along x by the dead edge force P: (problem, L, W)."""
+    L, W = 1.0, 0.5
+    surface = flat.rectangle(L, W, 4, 2, order=1)
+    boundary = [Symmetry(flat.LEFT, 0), Symmetry(flat.BOTTOM, 1), Pinned((0.0, 0.0, 0.0), (2,))]
+    laws = [HookeanShell(symmetry="UD", **UD)]
+    loads = [LineForce(flat.RIGHT, (P, 0.0, 0.0))]
+    problem = shell(surface, laws, bending=bending, boundary=boundary, loads=loads, degree=2)
+    return problem, L, W
+
+
+def test_jacobian_matches_finite_differences_with_updown_coupling():
+    """The up-down moduli (class UD): K1, K2 a moment of the strain, in σ_a; G1, G2 a
+    tension of the curvature change that σ carries, 𝒞⁻¹(σ − σ_a), in the u rows. The
+    Jacobian is the residual's derivative, deformed (the sheet of the next test, whose
+    forms it shares), on any number of ranks."""
+    problem, _, _ = _updown_sheet("hhj", 1e-5)
+    assert problem.measure == "mixed"
+    _deform(problem)
+    assert _jacobian_check(_solver_view(problem)) < 1e-6
+
+
+@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
+def test_a_pulled_sheet_with_updown_coupling_curls_by_the_exact_curvature(bending):
+    """The sheet of `_updown_sheet`: with the up-down moduli K1, K2 the stretch makes a
+    moment, which the free sheet relieves by curling (c_xx = −w_xx, c_yy = −w_yy uniform),
+    and with G1, G2 that curvature makes a tension. The state is uniform, exact for P2 by
+    either method (HHJ: G's curvature is the moment's, 𝒞⁻¹(σ − σ_a); K's moment is σ_a):
+    w = −(c_xx x² + c_yy y²)/2 and u_x = u_xx x, against `_updown_state` to first order in
+    P. Without G1, G2 the curvature is 10 % smaller, without K1, K2 zero. Measured: 1.9e-4 of
+    the largest displacement by either method at P = 1e-5, 1.9e-5 at 1e-6 (the nonlinear
+    correction to the first-order state, ∝ P)."""
+    P = 1e-5
+    problem, L, W = _updown_sheet(bending, P)
+    problem.set_load_factor(1.0)
+    assert problem.solve().converged
+    a, b, p, q = _updown_state(UD, P)
+    corner = problem.evaluate((L, W, 0.0))
+    exact = np.array([a * L, b * W, -(p * L**2 + q * W**2) / 2])
+    assert np.abs(corner - exact).max() < 5e-4 * np.abs(exact).max()
