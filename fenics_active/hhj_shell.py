@@ -71,13 +71,29 @@ the partial Legendre transform in κ of ½ F κ² + G u κ (in one dimension: it
 is then "mixed", the law's own (tests/test_hhj_shell.py: a pulled free sheet curls by the
 exact curvature, by either method, and the Jacobian against finite differences).
 
+Moments linear in the curvature (`laws.base.CurvatureMoment`: the active ζ'_c, ζ̃_c of
+label ``ConstitutiveEquationmij``, m̄ = Δμ [(ζ'_c − ζ̃_c) C_k^k I + 2 ζ̃_c g⁻¹C]): the
+law's m̄ at the rest curvature stays in σ_a (m̄ less a κᵀ + b tr(κ) I at the cells' κ,
+an identity, since m̄ is linear in C), and the rest, a stiffness (a, b) = (2 ζ̃_c Δμ,
+(ζ'_c − ζ̃_c) Δμ), goes into the compliance: 𝒞' has the moduli F1 + J a, F2 + J b, and the
+σ rows read b(ŝ, u) − ∫ ŝ : 𝒞'⁻¹(σ − σ_a) (`_curvature_moduli`), so that the stiffness sees
+the edge kinks. With the mixed measure this is the law itself: J e (a κᵀ + b tr κ I) G⁻¹ eᵀ
+is J (a ambient(c) + b tr(c) P) up to an antisymmetric part that no symmetric moment sees;
+with the covariant measure it is refused. 𝒞' must stay positive (F1 + 2 ζ̃_c Δμ > 0,
+F1 + 2 F2 + 2 ζ'_c Δμ > 0: checked where Δμ is a number or Constant at construction, not
+after it changes); where it is not, the shell has no stable state for a mixed method. Not
+varied in u, like every active moment: the Jacobian is the residual's derivative
+(tests/test_hhj_shell.py: a free plate bends by the exact stiffened moduli by either method;
+a sphere holding its volume balances ζ'_c's moment, 0.962 of −2M/R² at h = R/4, where its
+coarse cells miss the curvature in the kinks, as C0-IP's do).
+
 Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
 shell (E1, E2, F1, F2, H1, G1, G2, K1, K2) with tensions, normal torques and moments of
-other laws that add no bending stiffness (ζ_c validated, case active-hinge; ζ_PC's P(C)
-would be taken from the cells' curvature, as `forms` takes every moment, and is not
-validated here; refused: ζ'_c and ζ̃_c, whose stiffness would see the cells' curvature and
-not the edge kinks, laws with a bending stiffness of their own such as Helfrich's κ, viscous
-laws, and the chiral and odd Hookean moduli G_C, K_C, H_C, H̄_C, E_PC, F_PC, H_PC).
+other laws that add no bending stiffness of their own beyond the ones above (ζ_c validated,
+case active-hinge; ζ_PC's P(C) would be taken from the cells' curvature, as `forms` takes
+every moment, and is not validated here; refused: laws with a bending stiffness of their
+own such as Helfrich's κ, viscous laws, and the chiral and odd Hookean moduli G_C, K_C, H_C,
+H̄_C, E_PC, F_PC, H_PC).
 
 Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
 Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
@@ -114,6 +130,7 @@ import dolfinx
 import numpy as np
 import ufl
 from petsc4py import PETSc
+from ufl.corealg.traversal import traverse_unique_terminals
 
 from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density
@@ -121,7 +138,13 @@ from fenics_active.geometry import angle_between, boundary_edge_tangent, edge_an
 from fenics_active.hhj import measures
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
-from fenics_active.laws.base import CurvatureStiffening, Stresses, TorqueStiff, combine
+from fenics_active.laws.base import (
+    CurvatureMoment,
+    CurvatureStiffening,
+    Stresses,
+    TorqueStiff,
+    combine,
+)
 from fenics_active.loads import LineForce, LineMoment, PointForce, SurfaceForce, check
 from fenics_active.problem import Closes, defaults, edge_stiffness
 from fenics_active.regge import ReggeMembrane
@@ -141,6 +164,20 @@ def _part(law: HookeanShell, names) -> HookeanShell | None:
     part = copy.copy(law)
     part.moduli = moduli
     return part
+
+
+def _number(expr) -> float | None:
+    """The value of a UFL scalar made of numbers and scalar Constants, or None if it has
+    other terminals (a Function, a coordinate)."""
+    expr = ufl.as_ufl(expr)
+    terminals = list(traverse_unique_terminals(expr))
+    constants = [t for t in terminals if isinstance(t, ufl.Constant)]
+    numbers_only = all(
+        isinstance(t, (ufl.Constant, ufl.constantvalue.ConstantValue)) for t in terminals
+    )
+    if not numbers_only or any(np.size(c.value) != 1 for c in constants):
+        return None
+    return float(expr((), {c: float(c.value) for c in constants}))
 
 
 class _MomentCurvature:
@@ -217,6 +254,7 @@ class HHJShell(Closes):
         self.other_stresses = self._other_stresses()
         coupled = self.other_stresses.moment is not None or self._curvature_tension is not None
         self.measure = measure or ("mixed" if coupled else "covariant")
+        self._moment_moduli = self._curvature_moduli()
         self._sigma_bcs = self._moment_bcs()
         self.bcs = self._displacement_bcs() + self._sigma_bcs
         self._held = None  # every displacement dof at its value (`recover_moment`)
@@ -392,13 +430,52 @@ class HHJShell(Closes):
                 raise ValueError(
                     f"bending='hhj': {name} has a bending stiffness of its own; use bending='c0ip'"
                 )
-            stiffening = isinstance(law, CurvatureStiffening)
+            stiffening = isinstance(law, CurvatureStiffening) and not isinstance(
+                law, CurvatureMoment
+            )
             if stiffening and law.curvature_stiffness(self.state) is not None:
                 raise ValueError(
-                    f"bending='hhj': {name} has moments that depend on the curvature "
-                    "(zeta_c_prime, zeta_c_tilde); use bending='c0ip'"
+                    f"bending='hhj': {name} has moments that depend on the curvature in a way "
+                    "HHJ cannot take (laws.base.CurvatureMoment); use bending='c0ip'"
                 )
         return combine(self.active, self.state)
+
+    def _curvature_moduli(self):
+        """(J a, J b) of the laws' moments linear in the curvature (`laws.base.
+        CurvatureMoment`: ζ'_c, ζ̃_c), summed, or None: the compliance's share of them
+        (`_moment_compliance`). Needs the mixed measure, in which that share is exact
+        (module docstring); refused with the covariant one, and where the compliance is
+        not positive at the moduli's present values."""
+        laws = [law for law in self.active if isinstance(law, CurvatureMoment)]
+        found = [ab for ab in (law.curvature_moduli(self.state) for law in laws) if ab]
+        if not found:
+            return None
+        if self.measure != "mixed":
+            raise ValueError(
+                "bending='hhj': moments linear in the curvature (zeta_c_prime, zeta_c_tilde) "
+                "need measure='mixed'"
+            )
+        a, b = found[0]
+        for da, db in found[1:]:
+            a, b = a + da, b + db
+        self._check_compliance(a, b)
+        J = self.state.area_ratio
+        return J * a, J * b
+
+    def _check_compliance(self, a, b):
+        """F1 + a > 0 and F1 + 2 F2 + a + 2 b > 0 where a and b evaluate to numbers now
+        (Constants and numbers; Δμ may change later, which is not checked)."""
+        a, b = _number(a), _number(b)
+        if a is None or b is None:
+            return
+        F1, F2 = self.moduli["F1"], self.moduli["F2"]
+        if not (F1 + a > 0 and F1 + 2 * F2 + a + 2 * b > 0):
+            raise ValueError(
+                "bending='hhj': the curvature-dependent active moments make the bending "
+                f"compliance singular or negative (F1 + 2 zeta_c_tilde dmu = {F1 + a:.3g}, "
+                f"F1 + 2 F2 + 2 zeta_c_prime dmu = {F1 + 2 * F2 + a + 2 * b:.3g}): no stable "
+                "flat state for HHJ to solve; use bending='c0ip'"
+            )
 
     def _active_moment(self):
         """σ_a = J e_i m^{ij} e_j, the other laws' moment m̄^i_j as a tensor of the
@@ -407,6 +484,11 @@ class HHJShell(Closes):
         moment = self.other_stresses.moment
         if moment is None:
             return None
+        moduli = self._moment_moduli
+        if moduli is not None:  # the part linear in κ is the compliance's: `_curvature_moduli`
+            a, b = (m / self.state.area_ratio for m in moduli)
+            kappa = self.state.bending_strain
+            moment = moment - a * kappa.T - b * ufl.tr(kappa) * ufl.Identity(2)
         rest = self.state.rest
         metric = self.state.cur if self.measure == "covariant" else rest
         return self.state.area_ratio * rest.e * (moment * metric.g_inv) * rest.e.T
@@ -419,6 +501,10 @@ class HHJShell(Closes):
         if sigma_a is None:
             return None
         s_hat = ufl.split(ufl.TestFunction(self.W))[1]
+        if self._moment_moduli is not None:  # 𝒞⁻¹σ − 𝒞'⁻¹(σ − σ_a) (`_moment_compliance`)
+            sigma = self.D * ufl.split(self.w)[1]
+            rows = self._compliance(sigma) - self._moment_compliance(sigma - sigma_a)
+            return self.D * ufl.inner(rows, s_hat) * self._measures().dx
         return self.D * ufl.inner(self._compliance(sigma_a), s_hat) * self._measures().dx
 
     def _other_work(self):
@@ -456,13 +542,21 @@ class HHJShell(Closes):
             return None
         sigma = self.D * ufl.split(self.w)[1]
         sigma_a = self._active_moment()
-        kappa = self._compliance(sigma if sigma_a is None else sigma - sigma_a)
+        kappa = self._moment_compliance(sigma if sigma_a is None else sigma - sigma_a)
         e = self.state.rest.e
         return law.stresses(_MomentCurvature(self.state, e.T * kappa * e)).tension
 
-    def _compliance(self, sigma):
-        """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P."""
+    def _moment_compliance(self, sigma):
+        """𝒞'⁻¹ σ, 𝒞' = 𝒞 with the moduli of the moments linear in the curvature added,
+        J (a, b) (`_curvature_moduli`): the curvature change κ that a moment σ − σ_a
+        carries. 𝒞 itself without them."""
+        return self._compliance(sigma, self._moment_moduli)
+
+    def _compliance(self, sigma, added=None):
+        """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P, with ``added`` = (dF1, dF2) added to F1, F2."""
         F1, F2 = self._k["F1"], self._k["F2"]
+        if added is not None:
+            F1, F2 = F1 + added[0], F2 + added[1]
         P = ufl.Identity(3) - ufl.outer(self.N, self.N)
         return (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
 

@@ -167,25 +167,37 @@ def test_active_tension_contracts_a_free_sheet_exactly():
 
 
 @pytest.mark.parametrize(
-    "bending, keywords, sign",
-    [("c0ip", {"degree": 3}, 1), ("hhj", {}, 1), ("hhj", {"measure": "covariant"}, -1)],
+    "bending, keywords, sign, active, h",
+    [
+        ("c0ip", {"degree": 3}, 1, {"zeta_c": 1.0}, 0.5),
+        ("hhj", {}, 1, {"zeta_c": 1.0}, 0.5),
+        ("hhj", {"measure": "covariant"}, -1, {"zeta_c": 1.0}, 0.5),
+        ("hhj", {}, 1, {"zeta_c_prime": 0.5, "zeta_c_tilde": 3.0}, 0.25),
+    ],
 )
-def test_a_sphere_holding_its_volume_balances_a_uniform_active_moment(bending, keywords, sign):
+def test_a_sphere_holding_its_volume_balances_a_uniform_active_moment(
+    bending, keywords, sign, active, h
+):
     """A closed sphere of radius R under a uniform isotropic active moment m̄ = M δ with its
     volume held stays a sphere, and the pressure does the work of the moment: the paper's
     pairing m̄^i_j δC_i^j = M δ(2/R) gives p = −2M/R² (C0-IP, and HHJ's default with a law
     of moments, the mixed measure); Koiter's covariant pairing M g^{ij} δC_ij = +2M δR/R²
     gives +2M/R² (`hhj_shell`'s departure, asserted). The ventral furrow's scene builder:
     pins, the volume, `problem.shell`. Measured at h = R/2 (P2 HHJ, P3 C0-IP): 0.955
-    (C0-IP), 0.950 (HHJ) of −2M/R²; HHJ 0.986 at h = R/4."""
+    (C0-IP), 0.950 (HHJ) of −2M/R²; HHJ 0.986 at h = R/4. The same moment from the curvature
+    (ζ'_c C_k^k δ with C = δ/R, ζ'_c = R/2; ζ̃_c's traceless part is zero on a sphere), by
+    HHJ: the rest curvature's share of `hhj_shell._curvature_moduli`'s split, taken from the
+    cells' curvature as C0-IP takes it. Measured: 0.845 at h = R/2 (ζ'_c alone 0.907, C0-IP
+    P3 0.904), 0.962 at h = R/4 (0.973): the cells of a coarse sphere miss the curvature in
+    its kinks."""
     from fenics_active.boundary import Pinned
     from fenics_active.constraints import EnclosedVolume
     from geometries import ellipsoid
 
     R, M = 1.0, 0.02
-    surface = ellipsoid(R, R, R, h=0.5, order=2)
+    surface = ellipsoid(R, R, R, h=h, order=2)
     moment = dolfinx.fem.Constant(surface.mesh, 0.0)
-    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(moment, zeta_c=1.0)]
+    laws = [HookeanShell.koiter(E, NU, T), ActiveSurface(moment, **active)]
     pins = [Pinned((R, 0, 0)), Pinned((-R, 0, 0), (1, 2)), Pinned((0, 0, R), (1,))]
     volume = EnclosedVolume()
     problem = shell(surface, laws, bending=bending, boundary=pins, constraints=[volume], **keywords)
@@ -279,8 +291,13 @@ def test_arclength_refuses_line_moments():
         ([HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0)], {}, "bending stiffness"),
         (
             [HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta_c_prime=1.0)],
+            {"measure": "covariant"},
+            "need measure='mixed'",
+        ),
+        (
+            [HookeanShell.koiter(E, NU, T), ActiveSurface(-1.0, zeta_c_tilde=1.0)],
             {},
-            "depend on the curvature",
+            "compliance singular or negative",
         ),
     ],
 )
@@ -410,3 +427,53 @@ def test_a_pulled_sheet_with_updown_coupling_curls_by_the_exact_curvature(bendin
     corner = problem.evaluate((L, W, 0.0))
     exact = np.array([a * L, b * W, -(p * L**2 + q * W**2) / 2])
     assert np.abs(corner - exact).max() < 5e-4 * np.abs(exact).max()
+
+
+CURVED_MOMENT = {"F1": 0.02, "F2": 0.005, "zeta_c_prime": 0.006, "zeta_c_tilde": 0.004}
+
+
+def _curved_moment_plate(bending, M):
+    """A quarter of a free flat plate (symmetry planes x = 0 and y = 0, one node held in z)
+    under the end moment M, with Hookean bending moduli F1, F2 and the curvature-dependent
+    active moments ζ'_c, ζ̃_c of `CURVED_MOMENT` at Δμ = 1: (problem, L, W)."""
+    L, W, c = 1.0, 0.5, CURVED_MOMENT
+    surface = flat.rectangle(L, W, 4, 2, order=1)
+    boundary = [Symmetry(flat.LEFT, 0), Symmetry(flat.BOTTOM, 1), Pinned((0.0, 0.0, 0.0), (2,))]
+    laws = [
+        HookeanShell(E1=2.0, E2=0.5, F1=c["F1"], F2=c["F2"]),
+        ActiveSurface(1.0, zeta_c_prime=c["zeta_c_prime"], zeta_c_tilde=c["zeta_c_tilde"]),
+    ]
+    loads = [LineMoment(flat.RIGHT, M)]
+    problem = shell(surface, laws, bending=bending, boundary=boundary, loads=loads, degree=2)
+    return problem, L, W
+
+
+@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
+def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli(bending):
+    """ζ'_c and ζ̃_c on a flat plate: m̄ = Δμ [(ζ'_c − ζ̃_c) tr κ I + 2 ζ̃_c κᵀ], Hookean
+    bending moduli F1' = F1 + 2 ζ̃_c Δμ and F2' = F2 + (ζ'_c − ζ̃_c) Δμ. HHJ puts them in its
+    compliance (`hhj_shell._curvature_moduli`, so that they see the edge kinks), C0-IP takes
+    them from the cells' curvature. The plate of `_curved_moment_plate` bends uniformly
+    with the anticlastic κ_yy = −F2'/(F1' + F2') κ_xx and M = [(F1' + F2') − F2'²/(F1' +
+    F2')] κ_xx, which depends on both coefficients (on their sum alone in plane strain):
+    w = −(κ_xx x² + κ_yy y²)/2 to first order in M. Without them w is 37 % larger."""
+    M = 1e-6
+    problem, L, W = _curved_moment_plate(bending, M)
+    problem.set_load_factor(1.0)
+    assert problem.solve().converged
+    c = CURVED_MOMENT
+    f1 = c["F1"] + 2 * c["zeta_c_tilde"]
+    f2 = c["F2"] + c["zeta_c_prime"] - c["zeta_c_tilde"]
+    kx = M / ((f1 + f2) - f2**2 / (f1 + f2))
+    ky = -f2 / (f1 + f2) * kx
+    w = -(kx * L**2 + ky * W**2) / 2
+    assert abs(abs(problem.evaluate((L, W, 0.0))[2]) - abs(w)) < 1e-4 * abs(w)
+
+
+def test_jacobian_matches_finite_differences_with_curvature_dependent_moments():
+    """ζ'_c, ζ̃_c by HHJ: the compliance's moduli J (a, b) and σ_a with the part linear in
+    the cells' κ taken out depend on u; the Jacobian is the residual's derivative, deformed
+    (the plate of the test above, whose forms it shares)."""
+    problem, _, _ = _curved_moment_plate("hhj", 1e-6)
+    _deform(problem)
+    assert _jacobian_check(_solver_view(problem)) < 1e-6

@@ -83,6 +83,17 @@ class ActiveSurface:
             return None
         return sum(terms[1:], terms[0]) * abs(self.delta_mu_of(state))
 
+    def curvature_moduli(self, state):
+        """(2 ζ̃_c Δμ, (ζ'_c − ζ̃_c) Δμ) of `laws.base.CurvatureMoment`, or None without ζ'_c
+        and ζ̃_c: m̄ = m^{ik} g_kj holds (ζ_c + (ζ'_c − ζ̃_c) C_k^k) Δμ I + 2 ζ̃_c Δμ g⁻¹C, and
+        g⁻¹C is the transpose of C_i^j (`geometry`'s ``C_mixed``)."""
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        if "zeta_c_prime" not in c and "zeta_c_tilde" not in c:
+            return None
+        dmu = self.delta_mu_of(state)
+        tilde = c.get("zeta_c_tilde", 0.0)
+        return 2 * tilde * dmu, (c.get("zeta_c_prime", 0.0) - tilde) * dmu
+
     def reaction_rate(self, state):
         """r = -(ζ + ζ' C_k^k) v_k^k - 2ζ̃ C̃^{ij} v_ij - 2ζ_C ε^i_k C^{kj} v_ij
         - (ζ_c + ζ'_c C_k^k) Ċ_k^k - 2ζ̃_c C̃^{ij} Ċ_ij - 2ζ_PC ε^i_k C^{kj} Ċ_ij (label

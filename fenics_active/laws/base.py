@@ -72,6 +72,17 @@ class CurvatureStiffening(Protocol):
 
 
 @runtime_checkable
+class CurvatureMoment(Protocol):
+    """Moments linear in the current curvature C_i^j (`laws.ActiveSurface`'s ζ'_c, ζ̃_c):
+    (a, b) at ``state`` such that the law's m̄ (the matrix [i, j] = m̄^i_j) is its value with
+    the rest curvature in place of the current one plus a κᵀ + b tr(κ) I, κ the
+    `kinematics.ShellState.bending_strain` C_i^j − C⁰_i^j; or None. A mixed method
+    (`hhj_shell`) moves that part into its compliance, so that it sees the edge kinks."""
+
+    def curvature_moduli(self, state): ...
+
+
+@runtime_checkable
 class Hyperelastic(Protocol):
     """A law whose stresses derive from an energy of its strains where ``hyperelastic()``
     says so: its share of a quasi-static Jacobian is then symmetric
