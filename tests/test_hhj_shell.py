@@ -456,7 +456,8 @@ def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli(bend
     them from the cells' curvature. The plate of `_curved_moment_plate` bends uniformly
     with the anticlastic κ_yy = −F2'/(F1' + F2') κ_xx and M = [(F1' + F2') − F2'²/(F1' +
     F2')] κ_xx, which depends on both coefficients (on their sum alone in plane strain):
-    w = −(κ_xx x² + κ_yy y²)/2 to first order in M. Without them w is 37 % larger."""
+    w = −(κ_xx x² + κ_yy y²)/2 to first order in M. Without them w is 40 % larger.
+    Measured: 2.9e-11 of w by either method."""
     M = 1e-6
     problem, L, W = _curved_moment_plate(bending, M)
     problem.set_load_factor(1.0)
@@ -467,7 +468,7 @@ def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli(bend
     kx = M / ((f1 + f2) - f2**2 / (f1 + f2))
     ky = -f2 / (f1 + f2) * kx
     w = -(kx * L**2 + ky * W**2) / 2
-    assert abs(abs(problem.evaluate((L, W, 0.0))[2]) - abs(w)) < 1e-4 * abs(w)
+    assert abs(problem.evaluate((L, W, 0.0))[2] - w) < 1e-8 * abs(w)
 
 
 def test_jacobian_matches_finite_differences_with_curvature_dependent_moments():
