@@ -406,3 +406,20 @@ def test_a_dropped_problem_frees_its_factorisation(comm):
         G = factor(again)
         assert G.getRefCount() == 2
     assert G.getRefCount() == 1
+
+
+def test_a_callback_that_outlives_its_solver_says_so():
+    """`solvers.weakly`: a PETSc callback holds its solver weakly (the cycle it made kept
+    every dropped problem alive); called after the solver is gone it says what happened
+    instead of failing on None."""
+
+    class Holder:
+        def residual(self, snes, x, b):
+            return "called"
+
+    holder = Holder()
+    callback = solvers.weakly(holder.residual)
+    assert callback(None, None, None) == "called"
+    del holder
+    with pytest.raises(RuntimeError, match="outlived its solver"):
+        callback(None, None, None)

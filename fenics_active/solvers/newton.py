@@ -39,7 +39,12 @@ def weakly(method):
     ref = weakref.WeakMethod(method)
 
     def call(*args):
-        return ref()(*args)
+        bound = ref()
+        if bound is None:
+            raise RuntimeError(
+                "a PETSc callback outlived its solver: keep the problem, not only its SNES"
+            )
+        return bound(*args)
 
     return call
 
