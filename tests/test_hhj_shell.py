@@ -432,7 +432,7 @@ def test_a_pulled_sheet_with_updown_coupling_curls_by_the_exact_curvature(bendin
 CURVED_MOMENT = {"F1": 0.02, "F2": 0.005, "zeta_c_prime": 0.006, "zeta_c_tilde": 0.004}
 
 
-def _curved_moment_plate(bending, M):
+def _curved_moment_plate(M):
     """A quarter of a free flat plate (symmetry planes x = 0 and y = 0, one node held in z)
     under the end moment M, with Hookean bending moduli F1, F2 and the curvature-dependent
     active moments ζ'_c, ζ̃_c of `CURVED_MOMENT` at Δμ = 1: (problem, L, W)."""
@@ -444,22 +444,22 @@ def _curved_moment_plate(bending, M):
         ActiveSurface(1.0, zeta_c_prime=c["zeta_c_prime"], zeta_c_tilde=c["zeta_c_tilde"]),
     ]
     loads = [LineMoment(flat.RIGHT, M)]
-    problem = shell(surface, laws, bending=bending, boundary=boundary, loads=loads, degree=2)
+    problem = shell(surface, laws, bending="hhj", boundary=boundary, loads=loads, degree=2)
     return problem, L, W
 
 
-@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
-def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli(bending):
+def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli():
     """ζ'_c and ζ̃_c on a flat plate: m̄ = Δμ [(ζ'_c − ζ̃_c) tr κ I + 2 ζ̃_c κᵀ], Hookean
     bending moduli F1' = F1 + 2 ζ̃_c Δμ and F2' = F2 + (ζ'_c − ζ̃_c) Δμ. HHJ puts them in its
-    compliance (`hhj_shell._curvature_moduli`, so that they see the edge kinks), C0-IP takes
-    them from the cells' curvature. The plate of `_curved_moment_plate` bends uniformly
-    with the anticlastic κ_yy = −F2'/(F1' + F2') κ_xx and M = [(F1' + F2') − F2'²/(F1' +
-    F2')] κ_xx, which depends on both coefficients (on their sum alone in plane strain):
-    w = −(κ_xx x² + κ_yy y²)/2 to first order in M. Without them w is 40 % larger.
-    Measured: 2.9e-11 of w by either method."""
+    compliance (`hhj_shell._curvature_moduli`, so that they see the edge kinks). The plate
+    of `_curved_moment_plate` bends uniformly with the anticlastic κ_yy = −F2'/(F1' + F2')
+    κ_xx and M = [(F1' + F2') − F2'²/(F1' + F2')] κ_xx, which depends on both coefficients
+    (on their sum alone in plane strain): w = −(κ_xx x² + κ_yy y²)/2 to first order in M.
+    Without them w is 40 % larger. Measured: 2.9e-11 of w, and the same by C0-IP, which takes
+    them from the cells' curvature (not kept: its Jacobian was a cold run's 13th dearest
+    build, 93 s for 13 MB of C; C0-IP's ζ̃_c is validated by flat-elastic-dispersion)."""
     M = 1e-6
-    problem, L, W = _curved_moment_plate(bending, M)
+    problem, L, W = _curved_moment_plate(M)
     problem.set_load_factor(1.0)
     assert problem.solve().converged
     c = CURVED_MOMENT
@@ -475,6 +475,6 @@ def test_jacobian_matches_finite_differences_with_curvature_dependent_moments():
     """ζ'_c, ζ̃_c by HHJ: the compliance's moduli J (a, b) and σ_a with the part linear in
     the cells' κ taken out depend on u; the Jacobian is the residual's derivative, deformed
     (the plate of the test above, whose forms it shares)."""
-    problem, _, _ = _curved_moment_plate("hhj", 1e-6)
+    problem, _, _ = _curved_moment_plate(1e-6)
     _deform(problem)
     assert _jacobian_check(_solver_view(problem)) < 1e-6
