@@ -441,7 +441,7 @@ class HHJShell(Closes):
         return combine(self.active, self.state)
 
     def _curvature_moduli(self):
-        """(J a, J b) of the laws' moments linear in the curvature (`laws.base.
+        """(a, b) of the laws' moments linear in the curvature (`laws.base.
         CurvatureMoment`: ζ'_c, ζ̃_c), summed, or None: the compliance's share of them
         (`_moment_compliance`). Needs the mixed measure, in which that share is exact
         (module docstring); refused with the covariant one, and where the compliance is
@@ -459,8 +459,7 @@ class HHJShell(Closes):
         for da, db in found[1:]:
             a, b = a + da, b + db
         self._check_compliance(a, b)
-        J = self.state.area_ratio
-        return J * a, J * b
+        return a, b
 
     def _check_compliance(self, a, b):
         """F1 + a > 0 and F1 + 2 F2 + a + 2 b > 0 where a and b evaluate to numbers now
@@ -486,7 +485,7 @@ class HHJShell(Closes):
             return None
         moduli = self._moment_moduli
         if moduli is not None:  # the part linear in κ is the compliance's: `_curvature_moduli`
-            a, b = (m / self.state.area_ratio for m in moduli)
+            a, b = moduli
             kappa = self.state.bending_strain
             moment = moment - a * kappa.T - b * ufl.tr(kappa) * ufl.Identity(2)
         rest = self.state.rest
@@ -550,7 +549,10 @@ class HHJShell(Closes):
         """𝒞'⁻¹ σ, 𝒞' = 𝒞 with the moduli of the moments linear in the curvature added,
         J (a, b) (`_curvature_moduli`): the curvature change κ that a moment σ − σ_a
         carries. 𝒞 itself without them."""
-        return self._compliance(sigma, self._moment_moduli)
+        if self._moment_moduli is None:
+            return self._compliance(sigma)
+        J = self.state.area_ratio
+        return self._compliance(sigma, tuple(J * m for m in self._moment_moduli))
 
     def _compliance(self, sigma, added=None):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P, with ``added`` = (dF1, dF2) added to F1, F2."""
@@ -749,9 +751,8 @@ class HHJShell(Closes):
         error. m̄: from σ, m̄^i_j = Σ^{ik} G_kj / J with Σ^{ij} = E^i·σ·E^j on the reference
         dual basis (G → g with the covariant measure), the inverse of `_active_moment`'s
         map, so the whole moment, elastic and active."""
-        tension = combine([self._hookean, *self.active], self.state).tension
-        coupled = self._moment_curvature_tension()
-        tension = coupled if tension is None else tension if coupled is None else tension + coupled
+        laws = combine([self._hookean, *self.active], self.state)
+        tension = (laws + Stresses(tension=self._moment_curvature_tension())).tension
         rest = self.state.rest
         dual = rest.dual_basis()
         sigma = self.D * ufl.split(self.w)[1]
