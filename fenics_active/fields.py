@@ -97,11 +97,25 @@ class Projector:
         self.f.x.scatter_forward()
         return self.f
 
+    def close(self) -> None:
+        """Destroy the PETSc objects now (collective; the projected Function stays). Dropped
+        instead, they would wait in their communicator's garbage (`solvers.newton.
+        release_garbage`): `project` in a loop kept 3 MB per call on 3,600 P2 cells."""
+        for obj in (self.ksp, self.A, self.b, self.rhs, self.sol):
+            obj.destroy()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
 
 def project(expr, space, name: str, measure=None) -> dolfinx.fem.Function:
     """L2 projection of a (possibly discontinuous) UFL expression onto ``space`` (once; a
     `Projector` for repeated projections)."""
-    return Projector(expr, space, name, measure)()
+    with Projector(expr, space, name, measure) as projector:
+        return projector()
 
 
 def norm(expr, mesh, measure=None) -> float:
@@ -169,4 +183,5 @@ def curvature_energy(geom) -> float:
         b = dolfinx.fem.petsc.assemble_vector(compat.form(form))
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         vectors.append(b.array.copy())
+        b.destroy()
     return mesh.comm.allreduce(float(np.sum(vectors[0] ** 2 / vectors[1])), op=MPI.SUM)

@@ -280,7 +280,10 @@ class LinearHHJShell:
         self._tic("compile", t0)
         M = dolfinx.fem.petsc.assemble_matrix(mass)
         M.assemble()
-        return M.PtAP(Pi)
+        K = M.PtAP(Pi)
+        M.destroy()
+        Pi.destroy()
+        return K
 
     # solution ------------------------------------------------------------------------------
     def matrix(self):
@@ -293,7 +296,9 @@ class LinearHHJShell:
         A.assemble()
         if self.regge:
             compiled = self.times["compile"]
-            A.axpy(1.0, self._membrane(), structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+            K = self._membrane()
+            A.axpy(1.0, K, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+            K.destroy()
             t0 += self.times["compile"] - compiled  # the membrane's compile time is not assembly
         self._tic("assemble", t0)
         return A, a
@@ -327,8 +332,8 @@ class LinearHHJShell:
         backward = r.norm() / (A.norm(PETSc.NormType.INFINITY) * x.norm() + b.norm())
         relative = r.norm() / max(b.norm(), np.finfo(float).tiny)
         reason = ksp.getConvergedReason()
-        ksp.destroy()
-        A.destroy()
+        for obj in (ksp, A, b, r):  # now: dropped, they would wait in PETSc's garbage
+            obj.destroy()
         return SolveReport(
             converged=reason > 0 and backward < 1e-12,
             iterations=1,

@@ -301,6 +301,7 @@ class Inversion:
             du = self.rhs.duplicate()
             self.ksp.solve(self.rhs, du)
             columns.append(du.array_r.copy())
+            du.destroy()
         self.delta_mu.x.array[:] = d0
         return np.stack(columns, axis=1)
 

@@ -114,11 +114,17 @@ class Spectrum:
             f"restarts, {self.dofs} dofs on {self.ranks} rank(s), {self.wall_s:.2f} s"
         )
 
+    def close(self) -> None:
+        """Destroy the eigenvectors now (collective), for a sweep that keeps only values."""
+        _destroy(*self.vectors)
+        self.vectors = []
+
 
 def tangent(solver) -> PETSc.Mat:
     """The solver's Jacobian at its current unknowns, as a new assembled matrix (Dirichlet
-    rows and columns identity, every operator added). Constrained problems (volume, area:
-    a bordered solver) are refused: their spectrum needs the constraint's rows too."""
+    rows and columns identity, every operator added; the caller destroys it). Constrained
+    problems (volume, area: a bordered solver) are refused: their spectrum needs the
+    constraint's rows too."""
     from fenics_active.solvers.bordered import BorderedNewtonSolver
 
     if isinstance(solver, BorderedNewtonSolver):
@@ -132,8 +138,8 @@ def tangent(solver) -> PETSc.Mat:
 
 
 def flow_pencil(flow):
-    """(K, D) of a `dynamics.Flow` at its present state (see the module docstring); the
-    step displacement is set to zero and restored."""
+    """(K, D) of a `dynamics.Flow` at its present state (see the module docstring; the
+    caller destroys them); the step displacement is set to zero and restored."""
     problem = flow.problem
     saved, dt, M = problem.u.x.array.copy(), float(flow.dt.value), _PENCIL_SPREAD
     problem.u.x.array[:] = 0.0
@@ -155,8 +161,11 @@ def growth_rates(flow, n=10, target=0.0, tol=1e-12, resolution=False) -> Spectru
     """The ``n`` growth rates σ of small perturbations of the flow's present state nearest
     ``target`` (−K φ = σ D φ), with their modes (``resolution``: as in `solve_pencil`)."""
     K, D = flow_pencil(flow)
-    K.scale(-1.0)
-    return solve_pencil(K, D, n, target, tol, resolution)
+    try:
+        K.scale(-1.0)
+        return solve_pencil(K, D, n, target, tol, resolution)
+    finally:
+        _destroy(K, D)
 
 
 def geometric_stiffness(problem, laws=None) -> PETSc.Mat:
@@ -187,8 +196,11 @@ def critical_factors(K0, K1, n=6, target=0.0, tol=1e-12) -> Spectrum:
     """The ``n`` parameters λ nearest ``target`` at which K₀ + λ K₁ is singular
     (K₀ φ = −λ K₁ φ)."""
     B = K1.copy()
-    B.scale(-1.0)
-    return solve_pencil(K0, B, n, target, tol)
+    try:
+        B.scale(-1.0)
+        return solve_pencil(K0, B, n, target, tol)
+    finally:
+        B.destroy()
 
 
 def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
@@ -219,6 +231,31 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     st.setShift(target)
     _as_lu(st.getKSP())
     try:
+        values, vectors, residuals, iterations = _eigenpairs(eps, A, n, target)
+    finally:
+        eps.destroy()  # with it the shifted factorisation (MUMPS), not left to PETSc's garbage
+    order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
+    _destroy(*(v for i, v in enumerate(vectors) if i not in order))
+    rho = None
+    if resolution:
+        rho = np.array([sensitivity(A, B, values[i], vectors[i]) for i in order])
+    return Spectrum(
+        values=np.array(values)[order],
+        vectors=[vectors[i] for i in order],
+        dofs=A.getSize()[0],
+        ranks=A.getComm().size,
+        wall_s=MPI.Wtime() - t0,
+        iterations=iterations,
+        residuals=np.array(residuals)[order],
+        resolution=rho,
+    )
+
+
+def _eigenpairs(eps, A, n, target):
+    """Solve ``eps``; (values, right vectors, backward errors, iterations) of every
+    converged pair."""
+    SLEPc = _slepc()
+    try:
         with _room(eps, "st_mat_mumps_icntl_14"):
             eps.setFromOptions()
             eps.solve()
@@ -237,22 +274,18 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     for i in range(found):
         vr, vi = A.createVecs()
         values.append(eps.getEigenpair(i, vr, vi))
+        vi.destroy()
         vectors.append(vr)
         residuals.append(eps.computeError(i, SLEPc.EPS.ErrorType.BACKWARD))
-    order = np.argsort(np.abs(np.array(values) - target), kind="stable")[:n]
-    rho = None
-    if resolution:
-        rho = np.array([sensitivity(A, B, values[i], vectors[i]) for i in order])
-    return Spectrum(
-        values=np.array(values)[order],
-        vectors=[vectors[i] for i in order],
-        dofs=A.getSize()[0],
-        ranks=A.getComm().size,
-        wall_s=MPI.Wtime() - t0,
-        iterations=eps.getIterationNumber(),
-        residuals=np.array(residuals)[order],
-        resolution=rho,
-    )
+    return values, vectors, residuals, eps.getIterationNumber()
+
+
+def _destroy(*objects) -> None:
+    """Destroy PETSc objects now: petsc4py would put them into their communicator's
+    garbage, which nothing here empties (`solvers.newton.release_garbage`; a growth-rate
+    sweep kept 9.5 MB per call on the S2 strip, measured)."""
+    for obj in objects:
+        obj.destroy()
 
 
 def _absolute(M) -> PETSc.Mat:
@@ -275,6 +308,7 @@ def sensitivity(A, B, value, vector) -> float:
     phi = vector.copy()
     phi.abs()
     bound = absolute_form(A, psi, phi) + abs(lam) * absolute_form(B, psi, phi)
+    _destroy(psi, phi)
     return float(ROUNDOFF * bound / abs(bilinear))
 
 
@@ -290,8 +324,7 @@ def left_vector(A, B, value: float, vector) -> PETSc.Vec:
         ksp.solveTranspose(rhs, psi)
         psi.scale(1.0 / psi.norm())
         psi.copy(rhs)
-    ksp.destroy()
-    C.destroy()
+    _destroy(ksp, C, rhs)
     return psi
 
 
@@ -299,7 +332,9 @@ def bilinear_form(M, left, right) -> float:
     """leftᵀ M right."""
     work = M.createVecLeft()
     M.mult(right, work)
-    return left.dot(work)
+    value = left.dot(work)
+    work.destroy()
+    return value
 
 
 def absolute_form(M, left, right) -> float:

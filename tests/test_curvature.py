@@ -12,6 +12,7 @@ import dolfinx
 import numpy as np
 import pytest
 import ufl
+from mpi4py import MPI
 
 from fenics_active import fields, meshes
 from fenics_active.geometry import (
@@ -120,3 +121,26 @@ def test_edge_moment_and_torque_in_the_metric_are_their_frame_definitions(comm, 
             scale = fields.integral(old**2, mesh, dS)
             assert scale > 1e-2
             assert fields.integral((new - old) ** 2, mesh, dS) < 1e-24 * scale
+
+
+def test_a_projection_destroys_its_solver_and_keeps_its_answer(comm, monkeypatch):
+    """`fields.project` (the mean curvature of a sphere, as `demos/sphere_curvature.py`
+    writes it) destroys its PETSc objects on return: dropped, they waited in PETSc's
+    garbage (3 MB per call on 3,600 P2 cells, measured), and the Function it returns is
+    the projection: H = 1/R at every node to 5 % (measured 2.4 % at h = R/5)."""
+    made = []
+    real = fields.Projector.__init__
+
+    def spy(self, *args, **kwargs):
+        real(self, *args, **kwargs)
+        made.append(self)
+
+    monkeypatch.setattr(fields.Projector, "__init__", spy)
+    surface = sphere(radius=1.5, h=0.3, order=2, comm=comm)
+    mesh = surface.mesh
+    geom = SurfaceGeometry(mesh, meshes.position(mesh))
+    H = fields.project(geom.mean_curvature, fields.output_space(mesh), "mean_curvature")
+    (projector,) = made
+    assert not any((projector.ksp, projector.A, projector.b, projector.rhs, projector.sol))
+    error = comm.allreduce(float(np.abs(H.x.array - 1 / 1.5).max(initial=0.0)), op=MPI.MAX)
+    assert error < 5e-2 / 1.5

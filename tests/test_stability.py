@@ -178,3 +178,31 @@ def test_constrained_problems_are_refused():
     )
     with pytest.raises(ValueError, match="constrained problems"):
         stability.tangent(problem.solver)
+
+
+def test_a_growth_rate_solve_destroys_what_it_made(strip, monkeypatch):
+    """K, D, the eigensolver with its shifted factorisation and the vectors not returned
+    are destroyed on return (dropped, they waited in PETSc's garbage: 12 MB per call on
+    this strip, measured); the returned modes live until `Spectrum.close`."""
+    made = {}
+    pencil, pairs = stability.flow_pencil, stability._eigenpairs
+
+    def spy_pencil(flow):
+        made["pencil"] = pencil(flow)
+        return made["pencil"]
+
+    def spy_pairs(eps, A, n, target):
+        out = pairs(eps, A, n, target)
+        made["eps"], made["vectors"] = eps, list(out[1])
+        return out
+
+    monkeypatch.setattr(stability, "flow_pencil", spy_pencil)
+    monkeypatch.setattr(stability, "_eigenpairs", spy_pairs)
+    spectrum = stability.growth_rates(strip.flow, n=2, target=-0.01, resolution=True)
+    assert not any(made["pencil"]) and not made["eps"]
+    assert len(made["vectors"]) >= 2
+    alive = [v for v in made["vectors"] if v]
+    assert [v.handle for v in alive] == [v.handle for v in spectrum.vectors]
+    assert np.all(np.isfinite(spectrum.resolution))
+    spectrum.close()
+    assert not any(made["vectors"]) and spectrum.vectors == []
