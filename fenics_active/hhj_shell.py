@@ -85,15 +85,21 @@ after it changes); where it is not, the shell has no stable state for a mixed me
 varied in u, like every active moment: the Jacobian is the residual's derivative
 (tests/test_hhj_shell.py: a free plate bends by the exact stiffened moduli by either method;
 a sphere holding its volume balances ζ'_c's moment, 0.962 of −2M/R² at h = R/4, where its
-coarse cells miss the curvature in the kinks, as C0-IP's do).
+coarse cells miss the curvature in the kinks, as C0-IP's do). Helfrich's κ and κ_g take the
+same path ((a, b) = (−2κ_g, 2(κ + κ_g)), `laws.Helfrich.curvature_moduli`; C0's moment
+−4κ C0 δ and the moment at the rest curvature in σ_a), its tension f g⁻¹ enters the
+displacement rows at the cells' curvature, as in `forms` (tests: the plate by the exact
+stiffened moduli to 2.4e-10; a sphere holding its volume has p = −8κ C0/R², whatever κ_g,
+to 5.1e-3 of 8κ/R³ at h = R/4). Helfrich alone (a fluid membrane, no Hookean F1 > 0) is
+refused: HHJ needs one HookeanShell, and a stable compliance (F1 − 2κ_g > 0).
 
 Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
 shell (E1, E2, F1, F2, H1, G1, G2, K1, K2) with tensions, normal torques and moments of
 other laws that add no bending stiffness of their own beyond the ones above (ζ_c validated,
 case active-hinge; ζ_PC's P(C) would be taken from the cells' curvature, as `forms` takes
 every moment, and is not validated here; refused: laws with a bending stiffness of their
-own such as Helfrich's κ, viscous laws, and the chiral and odd Hookean moduli G_C, K_C, H_C,
-H̄_C, E_PC, F_PC, H_PC).
+own that is not linear in the curvature, viscous laws, and the chiral and odd Hookean
+moduli G_C, K_C, H_C, H̄_C, E_PC, F_PC, H_PC).
 
 Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
 Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
@@ -418,15 +424,18 @@ class HHJShell(Closes):
     def _other_stresses(self):
         """The summed `laws.Stresses` of the laws beside the Hookean moduli E1, E2, F1, F2.
         Refused: viscous laws (a flow, `dynamics.Flow`, has C0-IP bending only), laws with
-        a bending stiffness of their own (Helfrich's κ: its edge penalty is C0-IP's) and
-        moments that depend on the curvature (`laws.base.CurvatureStiffening`): these
-        would see the cells' curvature and not the edge kinks."""
+        a bending stiffness of their own that is not linear in the curvature (not a
+        `laws.base.CurvatureMoment`: Helfrich's κ, κ_g and ζ'_c, ζ̃_c are, and go into the
+        compliance, `_curvature_moduli`) and other moments that depend on the curvature
+        (`laws.base.CurvatureStiffening`): these would see the cells' curvature and not the
+        edge kinks."""
         for law in self.active:
             name = type(law).__name__
             if getattr(law, "kind", None) == "dissipative":
                 raise ValueError(f"bending='hhj' is quasi-static: {name} needs a flow (c0ip)")
             scale = law.bending_scale()
-            if not (isinstance(scale, numbers.Real) and scale == 0):
+            compliant = isinstance(law, CurvatureMoment) and law.curvature_moduli(self.state)
+            if not (compliant or (isinstance(scale, numbers.Real) and scale == 0)):
                 raise ValueError(
                     f"bending='hhj': {name} has a bending stiffness of its own; use bending='c0ip'"
                 )
@@ -452,8 +461,8 @@ class HHJShell(Closes):
             return None
         if self.measure != "mixed":
             raise ValueError(
-                "bending='hhj': moments linear in the curvature (zeta_c_prime, zeta_c_tilde) "
-                "need measure='mixed'"
+                "bending='hhj': moments linear in the curvature (zeta_c_prime, zeta_c_tilde, "
+                "Helfrich's kappa, kappa_g) need measure='mixed'"
             )
         a, b = found[0]
         for da, db in found[1:]:
@@ -470,10 +479,12 @@ class HHJShell(Closes):
         F1, F2 = self.moduli["F1"], self.moduli["F2"]
         if not (F1 + a > 0 and F1 + 2 * F2 + a + 2 * b > 0):
             raise ValueError(
-                "bending='hhj': the curvature-dependent active moments make the bending "
-                f"compliance singular or negative (F1 + 2 zeta_c_tilde dmu = {F1 + a:.3g}, "
-                f"F1 + 2 F2 + 2 zeta_c_prime dmu = {F1 + 2 * F2 + a + 2 * b:.3g}): no stable "
-                "flat state for HHJ to solve; use bending='c0ip'"
+                "bending='hhj': the moments linear in the curvature (zeta_c_prime, "
+                "zeta_c_tilde, Helfrich's kappa, kappa_g) make the bending compliance "
+                f"singular or negative (F1 + a = {F1 + a:.3g}, F1 + 2 F2 + a + 2 b = "
+                f"{F1 + 2 * F2 + a + 2 * b:.3g}; active: a = 2 zeta_c_tilde dmu, b = "
+                "(zeta_c_prime - zeta_c_tilde) dmu; Helfrich: a = -2 kappa_g, b = 2 (kappa + "
+                "kappa_g)): no stable flat state for HHJ to solve; use bending='c0ip'"
             )
 
     def _active_moment(self):

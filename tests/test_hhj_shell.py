@@ -16,6 +16,7 @@ from fenics_active.boundary import Clamped, Pinned, SimplySupported, Symmetry
 from fenics_active.hhj import LinearHHJShell
 from fenics_active.hhj_shell import HHJShell
 from fenics_active.laws import ActiveSurface, Helfrich, HookeanShell, ViscousSurface
+from fenics_active.laws.base import Stresses
 from fenics_active.loads import FollowerPressure, LineForce, LineMoment, SurfaceForce
 from fenics_active.problem import shell
 from fenics_active.validation import elastic
@@ -278,6 +279,18 @@ def test_arclength_refuses_line_moments():
         problem.arclength()
 
 
+class _StiffLaw:
+    """A user's law with a bending stiffness that is not linear in the curvature."""
+
+    kind = "equilibrium"
+
+    def bending_scale(self):
+        return 1.0
+
+    def stresses(self, state):
+        return Stresses()
+
+
 @pytest.mark.parametrize(
     "laws, keywords, message",
     [
@@ -288,7 +301,17 @@ def test_arclength_refuses_line_moments():
         ([HookeanShell.koiter(E, NU, T)], {"penalty": None}, "does not take"),
         ([HookeanShell.koiter(E, NU, T)], {"loads": [FollowerPressure(1.0)]}, "FollowerPressure"),
         ([HookeanShell.koiter(E, NU, T), ViscousSurface(eta=1.0)], {}, "quasi-static"),
-        ([HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0)], {}, "bending stiffness"),
+        ([HookeanShell.koiter(E, NU, T), _StiffLaw()], {}, "bending stiffness"),
+        (
+            [HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0)],
+            {"measure": "covariant"},
+            "need measure='mixed'",
+        ),
+        (
+            [HookeanShell.koiter(E, NU, T), Helfrich(kappa=1.0, kappa_g=1.0)],
+            {},
+            "compliance singular or negative",
+        ),
         (
             [HookeanShell.koiter(E, NU, T), ActiveSurface(1.0, zeta_c_prime=1.0)],
             {"measure": "covariant"},
@@ -430,19 +453,25 @@ def test_a_pulled_sheet_with_updown_coupling_curls_by_the_exact_curvature(bendin
 
 
 CURVED_MOMENT = {"F1": 0.02, "F2": 0.005, "zeta_c_prime": 0.006, "zeta_c_tilde": 0.004}
+# Helfrich beside the Hookean moduli: (a, b) = (−2κ_g, 2(κ + κ_g)) = (0.004, 0.002), and
+# the spontaneous curvature's moment −4κ C0 = −1.2e-6, of the order of the test's M
+HELFRICH = {"kappa": 0.003, "kappa_g": -0.002, "C0": 1e-4}
 
 
-def _curved_moment_plate(M):
+def _curved_moment_plate(M, helfrich=False):
     """A quarter of a free flat plate (symmetry planes x = 0 and y = 0, one node held in z)
     under the end moment M, with Hookean bending moduli F1, F2 and the curvature-dependent
-    active moments ζ'_c, ζ̃_c of `CURVED_MOMENT` at Δμ = 1: (problem, L, W)."""
+    active moments ζ'_c, ζ̃_c of `CURVED_MOMENT` at Δμ = 1 (``helfrich``: the Helfrich law
+    of `HELFRICH` instead): (problem, L, W)."""
     L, W, c = 1.0, 0.5, CURVED_MOMENT
     surface = flat.rectangle(L, W, 4, 2, order=1)
     boundary = [Symmetry(flat.LEFT, 0), Symmetry(flat.BOTTOM, 1), Pinned((0.0, 0.0, 0.0), (2,))]
-    laws = [
-        HookeanShell(E1=2.0, E2=0.5, F1=c["F1"], F2=c["F2"]),
-        ActiveSurface(1.0, zeta_c_prime=c["zeta_c_prime"], zeta_c_tilde=c["zeta_c_tilde"]),
-    ]
+    law = (
+        Helfrich(**HELFRICH)
+        if helfrich
+        else ActiveSurface(1.0, zeta_c_prime=c["zeta_c_prime"], zeta_c_tilde=c["zeta_c_tilde"])
+    )
+    laws = [HookeanShell(E1=2.0, E2=0.5, F1=c["F1"], F2=c["F2"]), law]
     loads = [LineMoment(flat.RIGHT, M)]
     problem = shell(surface, laws, bending="hhj", boundary=boundary, loads=loads, degree=2)
     return problem, L, W
@@ -471,10 +500,62 @@ def test_curvature_dependent_active_moments_stiffen_a_plate_by_their_moduli():
     assert abs(problem.evaluate((L, W, 0.0))[2] - w) < 1e-8 * abs(w)
 
 
-def test_jacobian_matches_finite_differences_with_curvature_dependent_moments():
-    """ζ'_c, ζ̃_c by HHJ: the compliance's moduli J (a, b) and σ_a with the part linear in
-    the cells' κ taken out depend on u; the Jacobian is the residual's derivative, deformed
-    (the plate of the test above, whose forms it shares)."""
-    problem, _, _ = _curved_moment_plate(1e-6)
+def test_helfrichs_moduli_and_spontaneous_curvature_bend_a_plate_exactly():
+    """Helfrich's κ, κ_g beside the Hookean moduli by HHJ (`laws.Helfrich.curvature_moduli`
+    in the compliance): F1' = F1 − 2κ_g, F2' = F2 + 2(κ + κ_g), and C0's moment m0 =
+    −4κ C0 δ in σ_a. The free plate of `_curved_moment_plate` bends uniformly with
+    (F1' + F2') κ_xx + F2' κ_yy + m0 = M (the end moment) and F2' κ_xx + (F1' + F2') κ_yy
+    + m0 = 0 (the free long edge), w = −(κ_xx x² + κ_yy y²)/2 to first order in M and C0
+    (Helfrich's tension f g⁻¹ is of second order). Measured: 2.4e-10 of w. Without κ_g w
+    is 3.1 % smaller, without κ 45 %, without C0 55 %."""
+    M = 1e-6
+    problem, L, W = _curved_moment_plate(M, helfrich=True)
+    problem.set_load_factor(1.0)
+    assert problem.solve().converged
+    w = _helfrich_plate_deflection(M, L, W, **HELFRICH)
+    assert abs(problem.evaluate((L, W, 0.0))[2] - w) < 1e-8 * abs(w)
+
+
+def _helfrich_plate_deflection(M, L, W, kappa, kappa_g, C0):
+    c = CURVED_MOMENT
+    f1, f2, m0 = c["F1"] - 2 * kappa_g, c["F2"] + 2 * (kappa + kappa_g), -4 * kappa * C0
+    kx, ky = np.linalg.solve([[f1 + f2, f2], [f2, f1 + f2]], [M - m0, -m0])
+    return -(kx * L**2 + ky * W**2) / 2
+
+
+def test_a_sphere_holding_its_volume_feels_helfrichs_spontaneous_curvature_alone():
+    """A closed sphere of radius R with the Helfrich law beside the Hookean one, its volume
+    held: f = κ (C_k^k)² − 4κ C0 C_k^k + 2κ_g det C on C = δ/R has the energy 4πR² f =
+    16πκ − 32πκ C0 R + 8πκ_g, so the pressure is p = dE/dV = −8κ C0/R², whatever κ_g (Gauss–
+    Bonnet) and with κ's tension κ (2/R)² and moment 4κ/R δ cancelling (each alone would
+    give ±8κ/R³). By HHJ (κ, κ_g in the compliance, C0's moment and the moment at the rest
+    curvature in σ_a, the tension f g⁻¹ at the cells' curvature), h = R/4, then again with
+    C0 = 0 (p = 0), both against the scale 8κ/R³. Measured: 5.1e-3 and 5.1e-3 of it (h = R/2:
+    2.5e-2 and 7.7e-3; C0-IP P3 there 2.5e-2 and 3.2e-3)."""
+    from fenics_active.boundary import Pinned
+    from fenics_active.constraints import EnclosedVolume
+    from geometries import ellipsoid
+
+    R, kappa, kappa_g, C0 = 1.0, 0.01, -0.005, 0.5
+    surface = ellipsoid(R, R, R, h=0.25, order=2)
+    c0 = dolfinx.fem.Constant(surface.mesh, C0)
+    laws = [HookeanShell.koiter(E, NU, T), Helfrich(kappa=kappa, kappa_g=kappa_g, C0=c0)]
+    pins = [Pinned((R, 0, 0)), Pinned((-R, 0, 0), (1, 2)), Pinned((0, 0, R), (1,))]
+    volume = EnclosedVolume()
+    problem = shell(surface, laws, bending="hhj", boundary=pins, constraints=[volume])
+    scale = 8 * kappa / R**3
+    for value in (C0, 0.0):
+        c0.value = value
+        assert problem.solve().converged
+        assert abs(volume.pressure - (-8 * kappa * value / R**2)) < 2e-2 * scale
+
+
+@pytest.mark.parametrize("helfrich", [False, True])
+def test_jacobian_matches_finite_differences_with_curvature_dependent_moments(helfrich):
+    """ζ'_c, ζ̃_c (and Helfrich's κ, κ_g, C0 with its tension f g⁻¹) by HHJ: the
+    compliance's moduli J (a, b) and σ_a with the part linear in the cells' κ taken out
+    depend on u; the Jacobian is the residual's derivative, deformed (the plates of the
+    tests above, whose forms it shares)."""
+    problem, _, _ = _curved_moment_plate(1e-6, helfrich)
     _deform(problem)
     assert _jacobian_check(_solver_view(problem)) < 1e-6

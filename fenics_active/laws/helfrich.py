@@ -11,7 +11,10 @@ curvature only:
     m̄_e^i_j = (2(κ + κ_g) C_k^k - 4κ C0) δ^i_j - 2κ_g C_j^i,
 
 which is the paper's pair (text above ``ConstitutiveEquationtij2``), derived here and checked
-in tests/test_laws.py against the derivative of the energy.
+in tests/test_laws.py against the derivative of the energy. m̄ is linear in C: with
+κ = C − C⁰ it is m̄(C⁰) + a κᵀ + b tr(κ) δ, (a, b) = (−2κ_g, 2(κ + κ_g))
+(`curvature_moduli`, `laws.base.CurvatureMoment`), which is how the HHJ shell takes κ and
+κ_g into its compliance (`hhj_shell`).
 """
 
 from __future__ import annotations
@@ -43,6 +46,16 @@ class Helfrich:
 
     def bending_scale(self) -> float:
         return 2.0 * float(self.coefficients.get("kappa", 0.0))
+
+    def curvature_moduli(self, state):
+        """(a, b) = (−2κ_g, 2(κ + κ_g)) of `laws.base.CurvatureMoment` (m̄ − m̄(C⁰) =
+        a κᵀ + b tr(κ) δ, from the moment in the module docstring), or None without κ and
+        κ_g."""
+        c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
+        if "kappa" not in c and "kappa_g" not in c:
+            return None
+        kappa, kappa_g = c.get("kappa", 0.0), c.get("kappa_g", 0.0)
+        return -2 * kappa_g, 2 * (kappa + kappa_g)
 
     def energy_density(self, state):
         c = {k: as_ufl(v, state.mesh) for k, v in self.coefficients.items()}
