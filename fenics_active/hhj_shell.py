@@ -93,13 +93,23 @@ stiffened moduli to 2.4e-10; a sphere holding its volume has p = −8κ C0/R², 
 to 5.1e-3 of 8κ/R³ at h = R/4). Helfrich alone (a fluid membrane, no Hookean F1 > 0) is
 refused: HHJ needs one HookeanShell, and a stable compliance (F1 − 2κ_g > 0).
 
-Departures from `forms` (the C0-IP residual of every law): this is the isotropic Hookean
-shell (E1, E2, F1, F2, H1, G1, G2, K1, K2) with tensions, normal torques and moments of
-other laws that add no bending stiffness of their own beyond the ones above (ζ_c validated,
-case active-hinge; ζ_PC's P(C) would be taken from the cells' curvature, as `forms` takes
-every moment, and is not validated here; refused: laws with a bending stiffness of their
-own that is not linear in the curvature, viscous laws, and the chiral and odd Hookean
-moduli G_C, K_C, H_C, H̄_C, E_PC, F_PC, H_PC).
+Chiral and odd Hookean moduli (classes C and PC, stop 35) take the up-down moduli's paths:
+K_C's moment of the strain −K_C P(u) in σ_a, G_C's tension G_C P(c) at the moment's
+curvature, E_PC's tension at the displacement's strain and H_C, H̄_C, H_PC's normal torques
+beside H1 in the displacement rows, as in `forms`; the odd bending modulus F_PC, which does
+no work on a curvature of its own kind and so cannot be in the Lagrangian, is in the σ rows'
+compliance 𝒞'⁻¹ (`_compliance`: P(κ) = κR − Rκ, R = [n]×, inverted in closed form). Tests:
+a free sheet under an end moment and tension shears and twists by the exact uniform state
+of the linear law (1.4e-5 of the corner displacement at loads of 1e-6, ∝ the loads, by HHJ
+and C0-IP alike; F_PC alone turns 98 % of it into a twist); the Jacobian against finite
+differences with all seven on a curved sector.
+
+Departures from `forms` (the C0-IP residual of every law): this is the Hookean shell of
+every symmetry class with tensions, normal torques and moments of other laws that add no
+bending stiffness of their own beyond the ones above (ζ_c validated, case active-hinge;
+ζ_PC's P(C) would be taken from the cells' curvature, as `forms` takes every moment, and is
+not validated here; refused: laws with a bending stiffness of their own that is not linear
+in the curvature and viscous laws).
 
 Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
 Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
@@ -158,7 +168,11 @@ from fenics_active.regge import ReggeMembrane
 _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
 # the Hookean moduli of the up-down coupling (class UD): K1, K2 a moment of the strain, G1, G2
 # a tension of the curvature change (module docstring)
-_STRAIN_MOMENT, _CURVATURE_TENSION = ("K1", "K2"), ("G1", "G2")
+# the Hookean moduli HHJ hands to parts of their own (`_part`): moments of the strain (σ_a),
+# tensions of the curvature change (at the moment's curvature), normal torques and the odd
+# tension of the strain (the displacement rows, as `forms`)
+_STRAIN_MOMENT, _CURVATURE_TENSION = ("K1", "K2", "K_C"), ("G1", "G2", "G_C")
+_TORQUE, _STRAIN_TENSION = ("H1", "H_C", "H_bar_C", "H_PC"), ("E_PC",)
 
 
 def _part(law: HookeanShell, names) -> HookeanShell | None:
@@ -231,11 +245,11 @@ class HHJShell(Closes):
         if measure not in (None, "covariant", "mixed"):
             raise ValueError(f"bending='hhj': measure 'covariant' or 'mixed', not {measure!r}")
         hookean, self.active = self._split(laws)
-        self.moduli, torque = self._moduli(hookean)
-        self._hookean = _part(hookean, ("E1", "E2", "F1", "F2"))
-        self.active += [torque] if torque is not None else []
-        strain_moment = _part(hookean, _STRAIN_MOMENT)
-        self.active += [strain_moment] if strain_moment is not None else []
+        self.moduli = self._moduli(hookean)
+        self._hookean = _part(hookean, ("E1", "E2", "F1", "F2", "F_PC"))
+        for names in (_TORQUE, _STRAIN_MOMENT, _STRAIN_TENSION):
+            part = _part(hookean, names)
+            self.active += [part] if part is not None else []
         self._curvature_tension = _part(hookean, _CURVATURE_TENSION)
         self._check(surface, degree, membrane, loads)
         self.mesh, self.surface, self.degree = surface.mesh, surface, degree
@@ -315,28 +329,21 @@ class HHJShell(Closes):
 
     @staticmethod
     def _moduli(law):
-        """(E1, E2, F1, F2 of the Hookean law, a `laws.HookeanShell` of its normal-torque
-        modulus H1 or None); the up-down moduli G1, G2, K1, K2 are taken apart (`_part`),
-        other moduli are refused."""
-        moduli = {
-            k: v for k, v in law.moduli.items() if k not in _STRAIN_MOMENT + _CURVATURE_TENSION
-        }
-        torque = {"H1": moduli.pop("H1")} if "H1" in moduli else None
-        others = sorted(set(moduli) - {"E1", "E2", "F1", "F2"})
-        if others:
-            raise ValueError(
-                "bending='hhj' has the moduli E1, E2, F1, F2, H1, G1, G2, K1, K2 only; got "
-                f"also {others}"
-            )
+        """E1, E2, F1, F2 and the odd bending modulus F_PC of the Hookean law, numbers (the
+        compliance's); the others are taken apart (`_part`: the up-down and chiral
+        couplings, the normal torques, the odd tension E_PC)."""
+        parts = _STRAIN_MOMENT + _CURVATURE_TENSION + _TORQUE + _STRAIN_TENSION
+        moduli = {k: v for k, v in law.moduli.items() if k not in parts}
         for name in ("E1", "E2", "F1", "F2"):
-            value = moduli.setdefault(name, 0.0)
+            moduli.setdefault(name, 0.0)
+        for name, value in moduli.items():
             if not isinstance(value, numbers.Real):
                 raise ValueError(
                     f"bending='hhj': {name} must be a number, got {type(value).__name__}"
                 )
         if not moduli["F1"] > 0 or not moduli["F1"] + 2 * moduli["F2"] > 0:
             raise ValueError(f"bending='hhj' needs F1 > 0 and F1 + 2 F2 > 0, got {moduli}")
-        return {k: float(v) for k, v in moduli.items()}, torque and HookeanShell(**torque)
+        return {k: float(v) for k, v in moduli.items()}
 
     @staticmethod
     def _check(surface, degree, membrane, loads):
@@ -508,13 +515,16 @@ class HHJShell(Closes):
         −½ (σ − σ_a) : 𝒞⁻¹ (σ − σ_a), so that σ = 𝒞 κ + σ_a. σ_a is not varied in u:
         active moments do virtual work on δC and have no potential (`forms`)."""
         sigma_a = self._active_moment()
+        s_hat = ufl.split(ufl.TestFunction(self.W))[1]
+        if self._moment_moduli is not None or "F_PC" in self._k:
+            # 𝒞⁻¹σ − 𝒞'⁻¹(σ − σ_a) (`_moment_compliance`: the moduli of the moments linear in
+            # the curvature, and F_PC, which the Lagrangian cannot hold)
+            sigma = self.D * ufl.split(self.w)[1]
+            carried = sigma if sigma_a is None else sigma - sigma_a
+            rows = self._compliance(sigma) - self._moment_compliance(carried)
+            return self.D * ufl.inner(rows, s_hat) * self._measures().dx
         if sigma_a is None:
             return None
-        s_hat = ufl.split(ufl.TestFunction(self.W))[1]
-        if self._moment_moduli is not None:  # 𝒞⁻¹σ − 𝒞'⁻¹(σ − σ_a) (`_moment_compliance`)
-            sigma = self.D * ufl.split(self.w)[1]
-            rows = self._compliance(sigma) - self._moment_compliance(sigma - sigma_a)
-            return self.D * ufl.inner(rows, s_hat) * self._measures().dx
         return self.D * ufl.inner(self._compliance(sigma_a), s_hat) * self._measures().dx
 
     def _other_work(self):
@@ -558,20 +568,38 @@ class HHJShell(Closes):
 
     def _moment_compliance(self, sigma):
         """𝒞'⁻¹ σ, 𝒞' = 𝒞 with the moduli of the moments linear in the curvature added,
-        J (a, b) (`_curvature_moduli`): the curvature change κ that a moment σ − σ_a
-        carries. 𝒞 itself without them."""
-        if self._moment_moduli is None:
-            return self._compliance(sigma)
-        J = self.state.area_ratio
-        return self._compliance(sigma, tuple(J * m for m in self._moment_moduli))
+        J (a, b) (`_curvature_moduli`), and the odd F_PC (`_compliance`): the curvature
+        change κ that a moment σ − σ_a carries. 𝒞 itself without them."""
+        added = None
+        if self._moment_moduli is not None:
+            J = self.state.area_ratio
+            added = tuple(J * m for m in self._moment_moduli)
+        return self._compliance(sigma, added, self._k.get("F_PC"))
 
-    def _compliance(self, sigma, added=None):
-        """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P, with ``added`` = (dF1, dF2) added to F1, F2."""
+    def _compliance(self, sigma, added=None, odd=None):
+        """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P + F_PC P(κ), with ``added`` = (dF1, dF2) added to
+        F1, F2 and ``odd`` = F_PC (None: 0).
+
+        P(κ) is the law's P(X)^{ij} = ε^i_k X^{kj} + ε^j_k X^{ki} (`laws.hookean`) carried to
+        the ambient tensors of the reference surface, σ = e M eᵀ for M^{ij}: there ε^i_k e_i
+        ⊗ e^k is −R, R b = n × b with the rest normal n (ε_ij = n·(e_i × e_j)), so P(κ) = κR −
+        Rκ. It maps the traceless part of a symmetric tangential tensor into itself with
+        P² = −4 and the trace part to zero, so 𝒞⁻¹σ = (F1 σ_d − F_PC P(σ_d))/(F1² + 4 F_PC²)
+        + tr(σ)/(2 (F1 + 2 F2)) P, σ_d = σ − tr(σ)/2 P: odd, it does no work on its own
+        kind (σ : P(σ) = 0), so it cannot be in the Lagrangian's −½ σ : 𝒞⁻¹σ and enters the
+        σ rows (`_active_moment_residual`)."""
         F1, F2 = self._k["F1"], self._k["F2"]
         if added is not None:
             F1, F2 = F1 + added[0], F2 + added[1]
         P = ufl.Identity(3) - ufl.outer(self.N, self.N)
-        return (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
+        if odd is None:
+            return (sigma - F2 / (F1 + 2 * F2) * ufl.tr(sigma) * P) / F1
+        n = self.state.rest.n
+        R = ufl.as_matrix([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
+        deviator = sigma - ufl.tr(sigma) / 2 * P
+        turned = deviator * R - R * deviator
+        trace = ufl.tr(sigma) / (2 * (F1 + 2 * F2)) * P
+        return (F1 * deviator - odd * turned) / (F1**2 + 4 * odd**2) + trace
 
     # edge conditions ----------------------------------------------------------------------
     def _displacement_bcs(self):

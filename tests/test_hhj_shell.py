@@ -150,6 +150,19 @@ def test_jacobian_matches_finite_differences_with_a_tension_and_a_normal_torque(
     assert _jacobian_check(_solver_view(shell)) < 1e-6
 
 
+def test_jacobian_matches_finite_differences_with_chiral_and_odd_moduli():
+    """Every chiral and odd Hookean modulus by HHJ on the curved sector (its rest curvature
+    enters H_C's and H̄_C's torques): G_C, K_C, E_PC and F_PC as in the chiral sheet below,
+    H_C, H̄_C, H_PC beside H1 in the displacement rows. F_PC's σ rows are not the derivative
+    of a Lagrangian; the Jacobian is still the residual's derivative, deformed."""
+    chiral = {"G_C": 0.002, "K_C": 0.003, "E_PC": 5.0, "F_PC": 0.004}
+    chiral |= {"H1": 0.3, "H_C": 0.1, "H_bar_C": -0.05, "H_PC": 0.07}
+    law = HookeanShell(symmetry="UD+C", **HookeanShell.koiter(E, NU, T).moduli, **chiral)
+    shell = HHJShell(sector(), [law], [Clamped(flat.BOTTOM)])
+    _deform(shell)
+    assert _jacobian_check(_solver_view(shell)) < 1e-6
+
+
 def test_active_tension_contracts_a_free_sheet_exactly():
     """A quarter of a free flat sheet (symmetry planes x = 0, y = 0) under an active tension
     γ = ζ Δμ contracts uniformly by the stretch s with (E1 + 2 E2)(s² − 1)/2 + γ = 0 (t̄ of
@@ -295,7 +308,6 @@ class _StiffLaw:
     "laws, keywords, message",
     [
         ([HookeanShell.koiter(E, NU, T)] * 2, {}, "one HookeanShell"),
-        ([HookeanShell(E1=1.0, F1=1.0, G_C=0.5, K_C=0.5, symmetry="C")], {}, "G_C"),
         ([HookeanShell.koiter(E, NU, T)], {"degree": 1}, "degree >= 2"),
         ([HookeanShell.koiter(E, NU, T)], {"membrane": "reduced"}, "membrane"),
         ([HookeanShell.koiter(E, NU, T)], {"penalty": None}, "does not take"),
@@ -419,6 +431,81 @@ def _updown_sheet(bending, P):
     loads = [LineForce(flat.RIGHT, (P, 0.0, 0.0))]
     problem = shell(surface, laws, bending=bending, boundary=boundary, loads=loads, degree=2)
     return problem, L, W
+
+
+# chiral (class C: G_C, K_C) and odd (class PC: E_PC, F_PC) moduli beside isotropic ones;
+# the normal torques H_C, H̄_C, H_PC are zero in a uniform state (Ω = 0)
+CHIRAL = {"E1": 2.0, "E2": 0.5, "F1": 0.02, "F2": 0.005, "G_C": 0.03, "K_C": 0.03}
+CHIRAL |= {"E_PC": 0.4, "F_PC": 0.006}
+
+
+def _turn(X):
+    """P(X) = εX + (εX)ᵀ on a flat sheet with n = e_z (ε_xy = 1, `laws.hookean`)."""
+    A = np.array([[0.0, 1.0], [-1.0, 0.0]]) @ X
+    return A + A.T
+
+
+def _chiral_state(m, M, P):
+    """(u, c) of the uniform state of a free flat sheet of the linear law with the moduli m,
+    under the end moment M and the end tension P along x, to first order: t̄_xx = P,
+    t̄_yy = t̄_xy = 0, m̄_xx = M, m̄_yy = m̄_xy = 0 (no twisting moment, so no corner
+    forces)."""
+    g = lambda k: m.get(k, 0.0)  # noqa: E731
+    basis = [np.array([[1.0, 0], [0, 0]]), np.array([[0, 0], [0, 1.0]])]
+    basis.append(np.array([[0, 1.0], [1.0, 0]]) / 2)  # u = Σ a_k basis_k: (xx, yy, xy)
+
+    def stresses(u, c):
+        I2 = np.eye(2)
+        t = g("E1") * u + g("E2") * np.trace(u) * I2 + g("G_C") * _turn(c) + g("E_PC") * _turn(u)
+        mm = g("F1") * c + g("F2") * np.trace(c) * I2 - g("K_C") * _turn(u) + g("F_PC") * _turn(c)
+        return [t[0, 0], t[1, 1], t[0, 1], mm[0, 0], mm[1, 1], mm[0, 1]]
+
+    columns = [stresses(b, 0 * b) for b in basis] + [stresses(0 * b, b) for b in basis]
+    a = np.linalg.solve(np.array(columns).T, [P, 0.0, 0.0, M, 0.0, 0.0])
+    u = sum(x * b for x, b in zip(a[:3], basis, strict=True))
+    c = sum(x * b for x, b in zip(a[3:], basis, strict=True))
+    return u, c
+
+
+def _chiral_sheet(bending, M, P, moduli=CHIRAL):
+    """A whole free flat sheet L × W (chirality breaks both mirror planes, so no symmetry
+    edge), three pins against the rigid motions, the end moment M and the tension P on both
+    ends x = 0 and x = L: (problem, L, W)."""
+    L, W = 1.0, 0.5
+    surface = flat.rectangle(L, W, 4, 2, order=1)
+    pins = [Pinned((0.0, 0.0, 0.0)), Pinned((L, 0.0, 0.0), (1, 2)), Pinned((0.0, W, 0.0), (2,))]
+    laws = [HookeanShell(symmetry="UD+C", **moduli)]
+    loads = [LineMoment(flat.LEFT, M), LineMoment(flat.RIGHT, M)]
+    loads += [LineForce(flat.LEFT, (-P, 0.0, 0.0)), LineForce(flat.RIGHT, (P, 0.0, 0.0))]
+    problem = shell(surface, laws, bending=bending, boundary=pins, loads=loads, degree=2)
+    return problem, L, W
+
+
+def _chiral_corner(m, M, P, L, W):
+    """The displacement of the corner (L, W): u = (u_xx L + 2 u_xy W, u_yy W) and w = −c_xy L W,
+    the rigid motion fixed by the pins of `_chiral_sheet` (w = −(c_xx x² + 2 c_xy xy +
+    c_yy y²)/2, C_ij = −n·∂_i∂_j x)."""
+    u, c = _chiral_state(m, M, P)
+    return np.array([u[0, 0] * L + 2 * u[0, 1] * W, u[1, 1] * W, -c[0, 1] * L * W])
+
+
+@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
+def test_a_chiral_sheet_twists_and_shears_by_the_exact_state(bending):
+    """The chiral and odd moduli of `CHIRAL` (G_C, K_C, E_PC, F_PC). HHJ: G_C's tension at
+    the moment's curvature, K_C's moment of the strain in σ_a, E_PC's tension at the
+    displacement's strain, F_PC in the σ rows' compliance (`hhj_shell._compliance`); C0-IP
+    as `forms`. Under an end moment and an end tension the free sheet shears and twists
+    uniformly (F_PC turns the bending into a twist); the corner against `_chiral_corner`.
+    Measured: 1.43e-5 of its largest component by either method (1.43e-6 at a tenth of the
+    loads: the nonlinear correction); without G_C the corner moves by 13 % of it, without
+    K_C 10 %, E_PC 5.3 %, F_PC 98 %."""
+    M, P = 1e-6, 1e-6
+    problem, L, W = _chiral_sheet(bending, M, P)
+    problem.set_load_factor(1.0)
+    assert problem.solve().converged
+    exact = _chiral_corner(CHIRAL, M, P, L, W)
+    got = problem.evaluate((L, W, 0.0))
+    assert np.abs(got - exact).max() < 1e-4 * np.abs(exact).max()
 
 
 def test_jacobian_matches_finite_differences_with_updown_coupling():
