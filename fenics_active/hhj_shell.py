@@ -104,12 +104,15 @@ of the linear law (1.4e-5 of the corner displacement at loads of 1e-6, ∝ the l
 and C0-IP alike; F_PC alone turns 98 % of it into a twist); the Jacobian against finite
 differences with all seven on a curved sector.
 
+The active odd moment ζ_PC Δμ P(C) is linear in C too (`laws.base.OddCurvatureMoment`):
+its value at the rest curvature stays in σ_a and its stiffness J ζ_PC Δμ joins F_PC in the
+compliance (the chiral sheet with ζ_PC in place of F_PC: the same 1.4e-5, by either method).
+
 Departures from `forms` (the C0-IP residual of every law): this is the Hookean shell of
 every symmetry class with tensions, normal torques and moments of other laws that add no
 bending stiffness of their own beyond the ones above (ζ_c validated, case active-hinge;
-ζ_PC's P(C) would be taken from the cells' curvature, as `forms` takes every moment, and is
-not validated here; refused: laws with a bending stiffness of their own that is not linear
-in the curvature and viscous laws).
+refused: laws with a bending stiffness of their own that is not linear in the curvature and
+viscous laws).
 
 Bending measure (``measure``): "covariant" is Koiter's C_ij − C⁰_ij (that of Neunteufel &
 Schöberl 2019), σ^{ij} paired with δC_ij; "mixed" is the paper's c_ij = (G_ik κ_j^k +
@@ -157,6 +160,7 @@ from fenics_active.laws import HookeanShell
 from fenics_active.laws.base import (
     CurvatureMoment,
     CurvatureStiffening,
+    OddCurvatureMoment,
     Stresses,
     TorqueStiff,
     combine,
@@ -275,6 +279,7 @@ class HHJShell(Closes):
         coupled = self.other_stresses.moment is not None or self._curvature_tension is not None
         self.measure = measure or ("mixed" if coupled else "covariant")
         self._moment_moduli = self._curvature_moduli()
+        self._odd_moment = self._odd_curvature_modulus()
         self._sigma_bcs = self._moment_bcs()
         self.bcs = self._displacement_bcs() + self._sigma_bcs
         self._held = None  # every displacement dof at its value (`recover_moment`)
@@ -477,6 +482,20 @@ class HHJShell(Closes):
         self._check_compliance(a, b)
         return a, b
 
+    def _odd_curvature_modulus(self):
+        """c of the laws' odd moments linear in the curvature (`laws.base.
+        OddCurvatureMoment`: ζ_PC Δμ), summed, or None: the compliance's share of them,
+        beside F_PC (`_compliance`). Needs the mixed measure, as `_curvature_moduli`."""
+        laws = [law for law in self.active if isinstance(law, OddCurvatureMoment)]
+        found = [c for c in (law.odd_curvature_modulus(self.state) for law in laws) if c]
+        if not found:
+            return None
+        if self.measure != "mixed":
+            raise ValueError(
+                "bending='hhj': odd moments linear in the curvature (zeta_PC) need measure='mixed'"
+            )
+        return sum(found[1:], found[0])
+
     def _check_compliance(self, a, b):
         """F1 + a > 0 and F1 + 2 F2 + a + 2 b > 0 where a and b evaluate to numbers now
         (Constants and numbers; Δμ may change later, which is not checked)."""
@@ -506,9 +525,18 @@ class HHJShell(Closes):
             a, b = moduli
             kappa = self.state.bending_strain
             moment = moment - a * kappa.T - b * ufl.tr(kappa) * ufl.Identity(2)
+        if self._odd_moment is not None:  # likewise its odd part, c Q(κ) (`_odd_turn`)
+            moment = moment - self._odd_moment * self._odd_turn(self.state.bending_strain)
         rest = self.state.rest
         metric = self.state.cur if self.measure == "covariant" else rest
         return self.state.area_ratio * rest.e * (moment * metric.g_inv) * rest.e.T
+
+    def _odd_turn(self, kappa):
+        """Q(κ) = (A + Aᵀ) g, A = g⁻¹ ε g⁻¹ κ, of `laws.base.OddCurvatureMoment` at the
+        current metric: the part of an odd moment linear in the mixed curvature change κ."""
+        cur = self.state.cur
+        A = cur.g_inv * cur.epsilon * cur.g_inv * kappa
+        return (A + A.T) * cur.g
 
     def _active_moment_residual(self):
         """+∫ D ŝ : 𝒞⁻¹ σ_a dS: the σ rows of the complementary energy
@@ -516,7 +544,7 @@ class HHJShell(Closes):
         active moments do virtual work on δC and have no potential (`forms`)."""
         sigma_a = self._active_moment()
         s_hat = ufl.split(ufl.TestFunction(self.W))[1]
-        if self._moment_moduli is not None or "F_PC" in self._k:
+        if self._moment_moduli is not None or self._odd() is not None:
             # 𝒞⁻¹σ − 𝒞'⁻¹(σ − σ_a) (`_moment_compliance`: the moduli of the moments linear in
             # the curvature, and F_PC, which the Lagrangian cannot hold)
             sigma = self.D * ufl.split(self.w)[1]
@@ -574,7 +602,15 @@ class HHJShell(Closes):
         if self._moment_moduli is not None:
             J = self.state.area_ratio
             added = tuple(J * m for m in self._moment_moduli)
-        return self._compliance(sigma, added, self._k.get("F_PC"))
+        return self._compliance(sigma, added, self._odd())
+
+    def _odd(self):
+        """The odd bending modulus of the compliance: F_PC + J c (`_odd_curvature_modulus`,
+        per current area as the active moduli), or None without either."""
+        terms = [self._k["F_PC"]] if "F_PC" in self._k else []
+        if self._odd_moment is not None:
+            terms.append(self.state.area_ratio * self._odd_moment)
+        return sum(terms[1:], terms[0]) if terms else None
 
     def _compliance(self, sigma, added=None, odd=None):
         """𝒞⁻¹ σ of 𝒞κ = F1 κ + F2 tr(κ) P + F_PC P(κ), with ``added`` = (dF1, dF2) added to

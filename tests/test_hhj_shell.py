@@ -467,14 +467,19 @@ def _chiral_state(m, M, P):
     return u, c
 
 
-def _chiral_sheet(bending, M, P, moduli=CHIRAL):
+def _chiral_sheet(bending, M, P, odd="F_PC"):
     """A whole free flat sheet L × W (chirality breaks both mirror planes, so no symmetry
     edge), three pins against the rigid motions, the end moment M and the tension P on both
-    ends x = 0 and x = L: (problem, L, W)."""
+    ends x = 0 and x = L, the moduli `CHIRAL` with the odd bending modulus F_PC as given
+    (``odd="F_PC"``) or as the active ζ_PC Δμ of `laws.ActiveSurface`, Δμ = 1
+    (``odd="zeta_PC"``): (problem, L, W)."""
     L, W = 1.0, 0.5
     surface = flat.rectangle(L, W, 4, 2, order=1)
     pins = [Pinned((0.0, 0.0, 0.0)), Pinned((L, 0.0, 0.0), (1, 2)), Pinned((0.0, W, 0.0), (2,))]
+    moduli = {k: v for k, v in CHIRAL.items() if odd == "F_PC" or k != "F_PC"}
     laws = [HookeanShell(symmetry="UD+C", **moduli)]
+    if odd == "zeta_PC":
+        laws.append(ActiveSurface(1.0, zeta_PC=CHIRAL["F_PC"], symmetry="PC"))
     loads = [LineMoment(flat.LEFT, M), LineMoment(flat.RIGHT, M)]
     loads += [LineForce(flat.LEFT, (-P, 0.0, 0.0)), LineForce(flat.RIGHT, (P, 0.0, 0.0))]
     problem = shell(surface, laws, bending=bending, boundary=pins, loads=loads, degree=2)
@@ -489,8 +494,19 @@ def _chiral_corner(m, M, P, L, W):
     return np.array([u[0, 0] * L + 2 * u[0, 1] * W, u[1, 1] * W, -c[0, 1] * L * W])
 
 
+@pytest.mark.parametrize("odd", ["F_PC", "zeta_PC"])
+def test_jacobian_matches_finite_differences_on_the_chiral_sheet(odd):
+    """The odd modulus in HHJ's σ rows, given (F_PC) or active (ζ_PC Δμ, whose σ_a part
+    and compliance share depend on u through g, ε and J): the Jacobian is the residual's
+    derivative, deformed (the sheets of the next test, whose forms it shares)."""
+    problem, _, _ = _chiral_sheet("hhj", 1e-6, 1e-6, odd)
+    _deform(problem)
+    assert _jacobian_check(_solver_view(problem)) < 1e-6
+
+
+@pytest.mark.parametrize("odd", ["F_PC", "zeta_PC"])
 @pytest.mark.parametrize("bending", ["hhj", "c0ip"])
-def test_a_chiral_sheet_twists_and_shears_by_the_exact_state(bending):
+def test_a_chiral_sheet_twists_and_shears_by_the_exact_state(bending, odd):
     """The chiral and odd moduli of `CHIRAL` (G_C, K_C, E_PC, F_PC). HHJ: G_C's tension at
     the moment's curvature, K_C's moment of the strain in σ_a, E_PC's tension at the
     displacement's strain, F_PC in the σ rows' compliance (`hhj_shell._compliance`); C0-IP
@@ -498,9 +514,12 @@ def test_a_chiral_sheet_twists_and_shears_by_the_exact_state(bending):
     uniformly (F_PC turns the bending into a twist); the corner against `_chiral_corner`.
     Measured: 1.43e-5 of its largest component by either method (1.43e-6 at a tenth of the
     loads: the nonlinear correction); without G_C the corner moves by 13 % of it, without
-    K_C 10 %, E_PC 5.3 %, F_PC 98 %."""
+    K_C 10 %, E_PC 5.3 %, F_PC 98 %. The same odd modulus as the active moment ζ_PC Δμ P(C)
+    (``odd="zeta_PC"``; HHJ: `laws.base.OddCurvatureMoment`, its stiffness in the
+    compliance beside F_PC and its value at the rest curvature, zero here, in σ_a):
+    measured 1.43e-5 by either method, the first exact check of ζ_PC's moment."""
     M, P = 1e-6, 1e-6
-    problem, L, W = _chiral_sheet(bending, M, P)
+    problem, L, W = _chiral_sheet(bending, M, P, odd)
     problem.set_load_factor(1.0)
     assert problem.solve().converged
     exact = _chiral_corner(CHIRAL, M, P, L, W)

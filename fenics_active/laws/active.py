@@ -94,6 +94,13 @@ class ActiveSurface:
         tilde = c.get("zeta_c_tilde", 0.0)
         return 2 * tilde * dmu, (c.get("zeta_c_prime", 0.0) - tilde) * dmu
 
+    def odd_curvature_modulus(self, state):
+        """ζ_PC Δμ of `laws.base.OddCurvatureMoment`, or None without ζ_PC: m̄ holds
+        ζ_PC Δμ (ε^i_k C^{kj} + ε^j_k C^{ki}) g_jl, linear in C at the current metric."""
+        if "zeta_PC" not in self.coefficients:
+            return None
+        return as_ufl(self.coefficients["zeta_PC"], state.mesh) * self.delta_mu_of(state)
+
     def reaction_rate(self, state):
         """r = -(ζ + ζ' C_k^k) v_k^k - 2ζ̃ C̃^{ij} v_ij - 2ζ_C ε^i_k C^{kj} v_ij
         - (ζ_c + ζ'_c C_k^k) Ċ_k^k - 2ζ̃_c C̃^{ij} Ċ_ij - 2ζ_PC ε^i_k C^{kj} Ċ_ij (label

@@ -83,6 +83,17 @@ class CurvatureMoment(Protocol):
 
 
 @runtime_checkable
+class OddCurvatureMoment(Protocol):
+    """An odd moment linear in the current curvature (`laws.ActiveSurface`'s ζ_PC): c at
+    ``state`` such that the law's m̄ is its value with the rest curvature in place of the
+    current one plus c Q(κ), Q(K) = (A + Aᵀ) g with A = g⁻¹ ε g⁻¹ K for the mixed κ of
+    `CurvatureMoment` (the paper's P(X)^{ij} = ε^i_k X^{kj} + ε^j_k X^{ki} of κ, lowered);
+    or None. `hhj_shell` moves c into its compliance, beside the odd Hookean modulus F_PC."""
+
+    def odd_curvature_modulus(self, state): ...
+
+
+@runtime_checkable
 class Hyperelastic(Protocol):
     """A law whose stresses derive from an energy of its strains where ``hyperelastic()``
     says so: its share of a quasi-static Jacobian is then symmetric
