@@ -467,15 +467,11 @@ class HHJShell(Closes):
         (`_moment_compliance`). Needs the mixed measure, in which that share is exact
         (module docstring); refused with the covariant one, and where the compliance is
         not positive at the moduli's present values."""
-        laws = [law for law in self.active if isinstance(law, CurvatureMoment)]
-        found = [ab for ab in (law.curvature_moduli(self.state) for law in laws) if ab]
+        found = self._linear_in_curvature(
+            CurvatureMoment, "curvature_moduli", "zeta_c_prime, zeta_c_tilde, Helfrich's kappa"
+        )
         if not found:
             return None
-        if self.measure != "mixed":
-            raise ValueError(
-                "bending='hhj': moments linear in the curvature (zeta_c_prime, zeta_c_tilde, "
-                "Helfrich's kappa, kappa_g) need measure='mixed'"
-            )
         a, b = found[0]
         for da, db in found[1:]:
             a, b = a + da, b + db
@@ -486,15 +482,20 @@ class HHJShell(Closes):
         """c of the laws' odd moments linear in the curvature (`laws.base.
         OddCurvatureMoment`: ζ_PC Δμ), summed, or None: the compliance's share of them,
         beside F_PC (`_compliance`). Needs the mixed measure, as `_curvature_moduli`."""
-        laws = [law for law in self.active if isinstance(law, OddCurvatureMoment)]
-        found = [c for c in (law.odd_curvature_modulus(self.state) for law in laws) if c]
-        if not found:
-            return None
-        if self.measure != "mixed":
+        found = self._linear_in_curvature(OddCurvatureMoment, "odd_curvature_modulus", "zeta_PC")
+        return sum(found[1:], found[0]) if found else None
+
+    def _linear_in_curvature(self, protocol, method, names):
+        """The values of ``method`` (not None) of the laws that are ``protocol``; with any,
+        the mixed measure, in which their split is exact (module docstring), or refused."""
+        laws = [law for law in self.active if isinstance(law, protocol)]
+        found = [v for v in (getattr(law, method)(self.state) for law in laws) if v is not None]
+        if found and self.measure != "mixed":
             raise ValueError(
-                "bending='hhj': odd moments linear in the curvature (zeta_PC) need measure='mixed'"
+                f"bending='hhj': moments linear in the curvature ({names}, ...) need "
+                "measure='mixed'"
             )
-        return sum(found[1:], found[0])
+        return found
 
     def _check_compliance(self, a, b):
         """F1 + a > 0 and F1 + 2 F2 + a + 2 b > 0 where a and b evaluate to numbers now
