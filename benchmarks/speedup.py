@@ -12,6 +12,7 @@ see the same machine, and reports every pair's speed-up of the step and of its p
 Writes ``benchmarks/results/speedup.{csv,png}`` (this run's rows only).
 
     .venv/bin/python benchmarks/speedup.py [--n 128] [--pairs 5] [--solvers mumps mumps-ldlt]
+    .venv/bin/python benchmarks/speedup.py --replot
 """
 
 import argparse
@@ -82,6 +83,16 @@ def write_csv(path, rows):
     os.replace(part, path)
 
 
+def read_rows():
+    with (OUT / "speedup.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in r:
+            if k != "solver":
+                r[k] = float(r[k])
+    return rows
+
+
 def summary(rows, key):
     values = [r[key] for r in rows]
     return statistics.median(values), min(values), max(values)
@@ -119,7 +130,8 @@ def plot(rows):
         )
         ax.set_xlabel("pair (alternated runs)")
         ax.set_ylabel("speed-up")
-        ax.set_ylim(1.0, 2.3)
+        top = max(r[k] for r in sel for k in ("speedup_step", "speedup_jacobian", "speedup_factor"))
+        ax.set_ylim(1.0, max(2.3, 1.05 * top))
         ax.legend(fontsize=7)
         ax.grid(True, lw=0.3)
     fig.tight_layout()
@@ -132,9 +144,12 @@ def main():
     parser.add_argument("--pairs", type=int, default=5)
     parser.add_argument("--solvers", nargs="+", default=["mumps", "mumps-ldlt"])
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--replot", action="store_true", help="only redraw the PNG")
     args = parser.parse_args()
     if args.child:
         return child(args.n, args.solvers[0])
+    if args.replot:
+        return plot(read_rows())
     rows = [r for solver in args.solvers for r in pairs(args.n, solver, args.pairs)]
     write_csv(OUT / "speedup.csv", rows)
     plot(rows)
