@@ -124,7 +124,7 @@ def plot(rows):
         ax.axhline(2.0, color="grey", lw=0.5)
         loads = [r["load_1min"] for r in sel]
         ax.set_title(
-            f"{solver}: 1 → 2 ranks, {sel[0]['dofs']} dofs "
+            f"{solver}: 1 → 2 ranks, {int(sel[0]['dofs'])} dofs "
             f"(load {min(loads):.1f}–{max(loads):.1f})",
             fontsize=9,
         )
