@@ -170,11 +170,10 @@ from fenics_active.problem import Closes, defaults, edge_stiffness
 from fenics_active.regge import ReggeMembrane
 
 _LOADS = (SurfaceForce, LineForce, PointForce, LineMoment)
-# the Hookean moduli of the up-down coupling (class UD): K1, K2 a moment of the strain, G1, G2
-# a tension of the curvature change (module docstring)
-# the Hookean moduli HHJ hands to parts of their own (`_part`): moments of the strain (σ_a),
-# tensions of the curvature change (at the moment's curvature), normal torques and the odd
-# tension of the strain (the displacement rows, as `forms`)
+# the Hookean moduli HHJ hands to parts of their own (`_part`, module docstring): moments of
+# the strain (up-down K1, K2 and chiral K_C: σ_a), tensions of the curvature change (G1, G2,
+# G_C: at the moment's curvature), normal torques and the odd tension of the strain (the
+# displacement rows, as `forms`)
 _STRAIN_MOMENT, _CURVATURE_TENSION = ("K1", "K2", "K_C"), ("G1", "G2", "G_C")
 _TORQUE, _STRAIN_TENSION = ("H1", "H_C", "H_bar_C", "H_PC"), ("E_PC",)
 
