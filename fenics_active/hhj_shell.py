@@ -309,6 +309,10 @@ class HHJShell(Closes):
             )
         else:
             self.solver = solvers.NewtonSolver(self.residual, self.w, *args)
+        # quasi-static: the residual does not change when u translates the surface
+        # (`solvers.NewtonSolver.round_off_floor`)
+        self.solver.position_dofs = np.asarray(self.W.sub(0).collapse()[1], dtype=np.int64)
+        self.solver.invariant = True
 
     @staticmethod
     def _factorisation(symmetric):

@@ -313,6 +313,9 @@ class ShellProblem(Closes):
             )
         else:
             self.solver = solvers.NewtonSolver(self.residual, self.u, bcs, *args, jacobian=tangent)
+        # a quasi-static residual does not change when the surface is translated (friction
+        # and the other rate terms of a flow do): `solvers.NewtonSolver.round_off_floor`
+        self.solver.invariant = self.state.dt is None
 
     def symmetric_jacobian(self) -> bool:
         """Whether the Jacobian is the Hessian of an energy: a quasi-static problem whose

@@ -527,6 +527,27 @@ def test_a_chiral_sheet_twists_and_shears_by_the_exact_state(bending, odd):
     assert np.abs(got - exact).max() < 1e-4 * np.abs(exact).max()
 
 
+@pytest.mark.parametrize("bending", ["hhj", "c0ip"])
+def test_a_load_below_the_round_off_says_so(bending):
+    """The chiral sheet with its loads at 1e-17 against moduli of order 1: |R0| = 7e-17 lies
+    below the residual's round-off at positions of size 1 (|R| stalls at 4-5e-16 after the
+    first step), so no iteration reaches rtol |R0|. The solve fails, and its report says why
+    (`solvers.SolveReport.stall`): the stall, the tolerance, and the round-off bound by
+    translation (measured 1.7e-14 by HHJ, 1.1e-13 by C0-IP). At the loads of the test above
+    the same bound lies far below |R0| (a convergence test that could not fail otherwise)."""
+    problem, _, _ = _chiral_sheet(bending, 1e-17, 1e-17)
+    problem.set_load_factor(1.0)
+    report = problem.solve()
+    assert not report.converged
+    assert report.target < report.history[0] * 1e-8 < report.floor
+    line = report.line()
+    assert "stalled" in line and "too small against the moduli" in line
+    floor = problem.solver.round_off_floor()
+    assert 0.0 < floor < 1e-6 * 1e-6  # the exact test above: loads 1e-6, |R0| 7e-6
+    problem.solver.invariant = False  # e.g. friction in a flow: no bound claimed
+    assert problem.solver.round_off_floor() is None
+
+
 def test_jacobian_matches_finite_differences_with_updown_coupling():
     """The up-down moduli (class UD): K1, K2 a moment of the strain, in σ_a; G1, G2 a
     tension of the curvature change that σ carries, 𝒞⁻¹(σ − σ_a), in the u rows. The

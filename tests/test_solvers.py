@@ -423,3 +423,21 @@ def test_a_callback_that_outlives_its_solver_says_so():
     del holder
     with pytest.raises(RuntimeError, match="outlived its solver"):
         callback(None, None, None)
+
+
+def test_a_failed_report_explains_a_stall_and_only_a_stall():
+    """`SolveReport.stall`: a failure still making progress gets no explanation; a stall
+    above the round-off bound is named with its range and the tolerance, not blamed on the
+    round-off; one within the bound is (the solver's side: test_hhj_shell)."""
+    base = dict(converged=False, iterations=8, residual=1.0, wall_s=0.1, dofs=9, ranks=1)
+    base |= dict(reason=-5, target=1e-9, floor=1e-14)
+    progressing = (1.0, 0.5, 0.2, 0.1, 0.05, 0.03, 0.02, 0.01)
+    assert solvers.SolveReport(**base, history=progressing).stall() == ""
+    stalled = (1.0, 0.5, 0.2, 0.3, 0.25, 0.2, 0.3, 0.22)
+    text = solvers.SolveReport(**base, history=stalled).stall()
+    assert "stalled in [2.0e-01, 3.0e-01]" in text and "1.0e-09" in text
+    assert "round-off" not in text
+    at_floor = tuple(h * 1e-14 for h in stalled)
+    assert "round-off" in solvers.SolveReport(**base, history=at_floor).stall()
+    converged = {**base, "converged": True}
+    assert solvers.SolveReport(**converged, history=stalled).stall() == ""

@@ -8,6 +8,7 @@ from typing import Protocol
 
 import numpy as np
 import ufl
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_active import compat
@@ -145,6 +146,9 @@ class NewtonSolver:
         self.x = self.b.duplicate()
         self._gap = self.b.duplicate()  # g − x at the Dirichlet dofs
         self._factored = False  # whether the KSP holds a factorised Jacobian (`newton_step`)
+        # the unknowns that are positions, and whether the residual is invariant under a
+        # translation of them (`round_off_floor`; set by the problem)
+        self.position_dofs, self.invariant = None, False
         self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
 
     def close(self) -> None:
@@ -247,6 +251,15 @@ class NewtonSolver:
         self.u.x.scatter_forward()
 
     def _residual(self, snes, x, b):
+        self._raw_residual(x, b, accumulate=False)
+        if self._misses_dirichlet_values(x):
+            compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(b, self.bcs, x, -1.0)
+
+    def _raw_residual(self, x, b, accumulate=True):
+        """The residual at x without its Dirichlet conditions (the ghosts' shares summed
+        into their owners where ``accumulate``)."""
         self._update(x)
         with b.localForm() as b_local:
             b_local.set(0.0)
@@ -259,10 +272,8 @@ class NewtonSolver:
             loads = self.nodal_loads()
             b.axpy(-1.0, loads)
             loads.destroy()
-        if self._misses_dirichlet_values(x):
-            compat.apply_lifting(b, [self.J], [self.bcs], x0=[x], alpha=-1.0)
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        compat.set_bc(b, self.bcs, x, -1.0)
+        if accumulate:
+            b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
 
     def _misses_dirichlet_values(self, x) -> bool:
         """Whether x differs from a Dirichlet value g (on any rank). Only then is the lifting
@@ -423,8 +434,10 @@ class NewtonSolver:
                     op.suspended = False
         self._take(x)
         start.destroy()
-        release_garbage(*self.comms)  # what this solve's callbacks dropped
         iterations = self.snes.getIterationNumber()
+        failed = reason <= 0 and iterations + abandoned > 0
+        floor = self.round_off_floor() if failed else None
+        release_garbage(*self.comms)  # what this solve's callbacks dropped
         return SolveReport(
             converged=reason > 0,
             iterations=iterations + abandoned,
@@ -438,4 +451,37 @@ class NewtonSolver:
             abandoned=abandoned,
             jacobians=self._jacobians if self.reuse is not None else None,
             linear=self.snes.getType() == "ksponly",
+            target=self.snes.getTolerances()[0] * (self.scale or getattr(self, "_r0", 0.0)),
+            floor=floor,
         )
+
+    def round_off_floor(self) -> float | None:
+        """|R(u + T) − R(u)| off the Dirichlet rows, T a translation of every position
+        unknown by L (the power of two at or above the mesh's largest coordinate): a
+        quasi-static residual does not change when the surface is translated, so what does is
+        its round-off at positions of size L (`SolveReport.stall` names it where a solve
+        stalls there). The position unknowns are ``position_dofs`` (local indices; None: all
+        of a displacement u's). None where the residual is not translation-invariant
+        (``invariant`` False: friction, a flow's rates) or u is not a displacement."""
+        V = self.u.function_space
+        if not self.invariant or (self.position_dofs is None and V.dofmap.index_map_bs != 3):
+            return None
+        coordinates = float(np.abs(V.mesh.geometry.x).max(initial=0.0))
+        size = V.mesh.comm.allreduce(coordinates, op=MPI.MAX)
+        if size == 0.0:
+            return None
+        x = self.b.duplicate()
+        x.array[:] = compat.petsc_vec(self.u).array_r
+        y, before, after = x.copy(), x.duplicate(), x.duplicate()
+        owned = y.getLocalSize()
+        dofs = np.arange(owned) if self.position_dofs is None else self.position_dofs
+        y.array[dofs[dofs < owned]] += 2.0 ** np.ceil(np.log2(size))
+        self._raw_residual(x, before)
+        self._raw_residual(y, after)
+        after.axpy(-1.0, before)
+        compat.set_bc(after, self.bcs, None, 0.0)
+        floor = after.norm()
+        self._update(x)
+        for vec in (x, y, before, after):
+            vec.destroy()
+        return floor

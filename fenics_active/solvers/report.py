@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from mpi4py import MPI
 from petsc4py import PETSc
 
+STALL = 5  # iterations without progress that `SolveReport.stall` explains
+
 
 @dataclass
 class SolveReport:
@@ -22,6 +24,8 @@ class SolveReport:
     abandoned: int = 0  # iterations of attempts given up and started again (`NewtonSolver`)
     jacobians: int | None = None  # Jacobians assembled (None: one per iteration)
     linear: bool = False  # one step from the reference (SNES ksponly): the linear response
+    target: float | None = None  # the |R| that counts as converged (rtol × the scale)
+    floor: float | None = None  # a bound of the residual's round-off, after a failed solve
 
     def line(self) -> str:
         state = "converged" if self.converged else f"DIVERGED ({reason_name(self.reason)})"
@@ -43,8 +47,33 @@ class SolveReport:
             start += f" ({self.abandoned} of the iterations in an abandoned attempt)"
         return (
             f"{state} in {self.iterations} SNES iterations, |R| = {self.residual:.3e}{start}, "
-            f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s)"
+            f"{self.wall_s:.2f} s, {self.dofs} dofs on {self.ranks} rank(s){self.stall()}"
         )
+
+    def stall(self) -> str:
+        """Why a failed solve failed, where it made no progress in its last `STALL`
+        iterations (none of them below half the smallest |R| before): the range it stalled
+        in against the tolerance, and whether that range lies within the residual's
+        round-off (``floor``, `solvers.NewtonSolver.round_off_floor`: an upper bound, the
+        change of |R| when the surface is translated by about its size, which no iteration
+        can get below). Then the load is too small against the moduli for double
+        precision. Empty otherwise."""
+        h = self.history
+        if self.converged or len(h) <= STALL:
+            return ""
+        last = h[-STALL:]
+        if min(last) < 0.5 * min(h[:-STALL]):
+            return ""
+        text = f"; |R| stalled in [{min(last):.1e}, {max(last):.1e}] over {STALL} iterations"
+        if self.target:
+            text += f" above the tolerance {self.target:.1e}"
+        if self.floor and min(last) <= self.floor:
+            text += (
+                f", within the residual's round-off (|R| changes by {self.floor:.1e} when the "
+                "surface is translated by its size): the load is too small against the "
+                "moduli for double precision; scale the load, or the moduli, up"
+            )
+        return text
 
     def tail(self) -> str:
         """|R_k| and the ratios |R_k+1|/|R_k|^2 (bounded in Newton's quadratic tail)."""
