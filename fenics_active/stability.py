@@ -76,6 +76,7 @@ from petsc4py import PETSc
 
 from fenics_active import compat
 from fenics_active.laws import combine
+from fenics_active.solvers.newton import release_garbage
 
 _SOLVES = itertools.count()
 _PENCIL_SPREAD = 1e4  # M of `flow_pencil`: the two Δt of its Jacobians are M² apart
@@ -115,7 +116,8 @@ class Spectrum:
         )
 
     def close(self) -> None:
-        """Destroy the eigenvectors now (collective), for a sweep that keeps only values."""
+        """Destroy the eigenvectors now (collective). A spectrum dropped without it leaves
+        them to PETSc's garbage until the next `solve_pencil` on the same communicator."""
         _destroy(*self.vectors)
         self.vectors = []
 
@@ -219,6 +221,9 @@ def solve_pencil(A, B, n, target, tol=1e-12, resolution=False) -> Spectrum:
     by 1e-9."""
     SLEPc = _slepc()
     t0 = MPI.Wtime()
+    # the modes of spectra dropped without `Spectrum.close` wait in the garbage of this
+    # communicator (petsc4py's, collective): a sweep frees them here, call by call
+    release_garbage(A.getComm())
     eps = SLEPc.EPS().create(A.getComm())
     eps.setOperators(A, B)
     eps.setProblemType(SLEPc.EPS.ProblemType.GNHEP)
