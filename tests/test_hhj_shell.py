@@ -534,7 +534,8 @@ def test_a_load_below_the_round_off_says_so(bending):
     first step), so no iteration reaches rtol |R0|. The solve fails, and its report says why
     (`solvers.SolveReport.stall`): the stall, the tolerance, and the round-off bound by
     translation (measured 1.7e-14 by HHJ, 1.1e-13 by C0-IP). At the loads of the test above
-    the same bound lies far below |R0| (a convergence test that could not fail otherwise)."""
+    the same bound lies far below |R0| (a convergence test that could not fail otherwise).
+    A continuation stops at the first such failure instead of halving its step."""
     problem, _, _ = _chiral_sheet(bending, 1e-17, 1e-17)
     problem.set_load_factor(1.0)
     report = problem.solve()
@@ -546,6 +547,11 @@ def test_a_load_below_the_round_off_says_so(bending):
     assert 0.0 < floor < 1e-6 * 1e-6  # the exact test above: loads 1e-6, |R0| 7e-6
     problem.solver.invariant = False  # e.g. friction in a flow: no bound claimed
     assert problem.solver.round_off_floor() is None
+    problem.solver.invariant = True
+    continuation = problem.continuation(log=lambda line: None)
+    with pytest.raises(solvers.ContinuationError, match="stalled at its round-off") as failed:
+        continuation.run([1.0])  # at once: halving the step would not help
+    assert "too small against the moduli" in str(failed.value) and not continuation.history
 
 
 def test_jacobian_matches_finite_differences_with_updown_coupling():

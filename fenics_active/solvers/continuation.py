@@ -149,11 +149,14 @@ class Continuation:
                 else:
                     solver.restore(saved)
                     step /= 2
-                    if step < self.control.minimum:
+                    if step < self.control.minimum or report.below_round_off():
                         self.set_parameter(lam)
+                        why = f"step below {self.control.minimum:g}"
+                        if report.below_round_off():  # a smaller step does not help
+                            why = "the residual stalled at its round-off"
                         raise ContinuationError(
-                            f"step below {self.control.minimum:g} at parameter {lam:g} "
-                            f"(last attempt {trial:g}: {report.line()})"
+                            f"{why} at parameter {lam:g} (last attempt {trial:g}: "
+                            f"{report.line()})"
                         )
             if on_target is not None:
                 on_target(lam, self.history[-1].report if self.history else None)

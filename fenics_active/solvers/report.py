@@ -58,22 +58,33 @@ class SolveReport:
         change of |R| when the surface is translated by about its size, which no iteration
         can get below). Then the load is too small against the moduli for double
         precision. Empty otherwise."""
-        h = self.history
-        if self.converged or len(h) <= STALL:
-            return ""
-        last = h[-STALL:]
-        if min(last) < 0.5 * min(h[:-STALL]):
+        last = self._stalled()
+        if last is None:
             return ""
         text = f"; |R| stalled in [{min(last):.1e}, {max(last):.1e}] over {STALL} iterations"
         if self.target:
             text += f" above the tolerance {self.target:.1e}"
-        if self.floor and min(last) <= self.floor:
+        if self.below_round_off():
             text += (
                 f", within the residual's round-off (|R| changes by {self.floor:.1e} when the "
                 "surface is translated by its size): the load is too small against the "
                 "moduli for double precision; scale the load, or the moduli, up"
             )
         return text
+
+    def below_round_off(self) -> bool:
+        """Whether a failed solve stalled within the residual's round-off (`stall`): no
+        smaller step or other start gets it to converge."""
+        last = self._stalled()
+        return last is not None and bool(self.floor) and min(last) <= self.floor
+
+    def _stalled(self):
+        """The last `STALL` |R_k| of a failed solve that made no progress in them, or None."""
+        h = self.history
+        if self.converged or len(h) <= STALL:
+            return None
+        last = h[-STALL:]
+        return None if min(last) < 0.5 * min(h[:-STALL]) else last
 
     def tail(self) -> str:
         """|R_k| and the ratios |R_k+1|/|R_k|^2 (bounded in Newton's quadratic tail)."""
