@@ -155,8 +155,7 @@ class Continuation:
                         if report.below_round_off():  # a smaller step does not help
                             why = "the residual stalled at its round-off"
                         raise ContinuationError(
-                            f"{why} at parameter {lam:g} (last attempt {trial:g}: "
-                            f"{report.line()})"
+                            f"{why} at parameter {lam:g} (last attempt {trial:g}: {report.line()})"
                         )
             if on_target is not None:
                 on_target(lam, self.history[-1].report if self.history else None)
