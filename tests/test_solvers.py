@@ -308,8 +308,12 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
         w.append(problem.evaluate(scene.probe)[2])
     assert abs(w[1] - w[0]) <= 1e-12 * abs(w[0])
     assert reports[1].iterations == 1
-    for report in reports:  # both ksponly: the line says |R| is not the linear solve's error
+    for report, problem in zip(reports, (nonlinear, linear), strict=True):
+        # both ksponly: the line says |R| is not the linear solve's error
         assert report.linear and report.line().startswith("linear response: one step")
+        # |R| is the nonlinear residual at the solution (SNES' own norm was 0 before stop 36)
+        assert report.residual == pytest.approx(problem.solver.residual_norm(), rel=1e-12)
+        assert report.residual > 1e-6 * report.history[0]
     with pytest.raises(ValueError, match="stress-free reference"):
         ShellProblem(
             scene.surface, [HookeanShell.koiter(c["E"], c["nu"], c["t"])], scene.boundary,

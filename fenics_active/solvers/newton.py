@@ -438,10 +438,13 @@ class NewtonSolver:
         failed = reason <= 0 and iterations + abandoned > 0
         floor = self.round_off_floor() if failed else None
         release_garbage(*self.comms)  # what this solve's callbacks dropped
+        linear = self.snes.getType() == "ksponly"
+        # ksponly evaluates |R| after its step for the monitor alone: SNES' own norm stays 0
+        residual = self._history[-1] if linear and self._history else self.snes.getFunctionNorm()
         return SolveReport(
             converged=reason > 0,
             iterations=iterations + abandoned,
-            residual=self.snes.getFunctionNorm(),
+            residual=residual,
             wall_s=time.perf_counter() - t0,
             dofs=self.dofs,
             ranks=self.ranks,
@@ -450,7 +453,7 @@ class NewtonSolver:
             moved=iterations + abandoned > 0,
             abandoned=abandoned,
             jacobians=self._jacobians if self.reuse is not None else None,
-            linear=self.snes.getType() == "ksponly",
+            linear=linear,
             target=self.snes.getTolerances()[0] * (self.scale or getattr(self, "_r0", 0.0)),
             floor=floor,
         )
