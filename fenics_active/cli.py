@@ -76,16 +76,17 @@ def main(argv=None) -> int:
     if args.list:
         say("\n".join(sorted(validation.load_cases())))
         return 0
-    try:
-        names = args.cases or sorted(validation.load_cases())
-        unknown = [n for n in args.skip if n not in validation.load_cases()]
-        if unknown:
-            raise KeyError(f"--skip: unknown case(s) {unknown}")
-        names = [n for n in names if n not in args.skip]
+    known = validation.load_cases()
+    unknown = [n for n in [*args.cases, *args.skip] if n not in known]
+    if unknown:  # before any case runs
+        say(f"fenics-active validate: unknown case(s) {unknown}; known: {sorted(known)}")
+        return 2
+    names = [n for n in args.cases or sorted(known) if n not in args.skip]
+    try:  # a case's refusal of its input (e.g. --bending hhj on a flow), not a KeyError of a bug
         records = validation.run(
             names, args.level, log=say, membrane=args.membrane, bending=args.bending
         )
-    except (KeyError, ValueError) as e:
+    except ValueError as e:
         say(f"fenics-active validate: {e}")
         return 2
     say(validation.table(records))

@@ -159,6 +159,11 @@ def test_validate_skip_names_unknown_cases(capsys):
     assert main(["validate", "--skip", "no-such-case"]) == 2
     if MPI.COMM_WORLD.rank == 0:
         assert "no-such-case" in capsys.readouterr().out
+    assert main(["validate", "scordelis-lo", "no-such-case"]) == 2  # before any case runs
+    if MPI.COMM_WORLD.rank == 0:
+        out = capsys.readouterr().out
+        assert out.startswith("fenics-active validate: unknown case(s) ['no-such-case']")
+        assert "scordelis-lo (" not in out
 
 
 def test_constrained_problems_are_refused():
