@@ -49,8 +49,8 @@ def petsc_vec(u: dolfinx.fem.Function):
     return u.x.petsc_vec
 
 
-def create_matrix(form):
-    return dolfinx.fem.petsc.create_matrix(form)
+def create_matrix(form, mat_type=None):
+    return dolfinx.fem.petsc.create_matrix(form, mat_type)
 
 
 def create_vector(form):

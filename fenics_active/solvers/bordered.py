@@ -88,6 +88,9 @@ class BorderedNewtonSolver(NewtonSolver, abc.ABC):
     def _set_options(self, options):  # the options were set by _inner_options
         pass
 
+    def _factor_prefix(self) -> str:
+        return self.prefix + "inner_"
+
     # --- the hooks ---------------------------------------------------------------------
     @abc.abstractmethod
     def extras(self) -> np.ndarray:

@@ -127,7 +127,6 @@ class NewtonSolver:
         J = jacobian if jacobian is not None else ufl.derivative(residual, u, ufl.TrialFunction(V))
         self.J = compat.form(J)
         self.b = compat.create_vector(self.F)
-        self.A = compat.create_matrix(self.J)
         self.nodal_loads = nodal_loads
         comm = V.mesh.comm
         # the SNES and KSP are on the mesh's communicator, vectors and matrices on the
@@ -136,6 +135,7 @@ class NewtonSolver:
         self.dofs = V.dofmap.index_map.size_global * V.dofmap.index_map_bs
         self.ranks = comm.size
         self._set_options({**DEFAULT_OPTIONS, **(options or {})})
+        self.A = compat.create_matrix(self.J, self._matrix_type())
         release_garbage(*self.comms)  # e.g. an earlier problem's on the same mesh
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(prefix)
@@ -150,6 +150,26 @@ class NewtonSolver:
         # translation of them (`round_off_floor`; set by the problem)
         self.position_dofs, self.invariant = None, False
         self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
+
+    def _matrix_type(self) -> str | None:
+        """"baij" where u has blocks (a displacement's three components) and the Jacobian
+        is factorised by MUMPS' LU, None (DOLFINx's AIJ) otherwise. The same matrix, inserted
+        by 3 × 3 blocks instead of entry by entry: the Scordelis–Lo roof's Jacobian in 156
+        instead of 189 µs per cell at P2 and 278 instead of 392 at P3 (stop 36, best of six,
+        serial), factorised and solved to the same digits (MUMPS converts it to the same
+        triples). PETSc 3.18's MUMPS takes no BAIJ for Cholesky (LDLᵀ: linear problems, which
+        keep AIJ). The options are read from PETSc's database under the prefix of the KSP
+        that factorises (`_factor_prefix`), the command line's included."""
+        if self.u.function_space.dofmap.index_map_bs == 1:
+            return None
+        db, prefix = PETSc.Options(), self._factor_prefix()
+        lu = db.getString(prefix + "pc_type", "") == "lu"
+        mumps = db.getString(prefix + "pc_factor_mat_solver_type", "") == "mumps"
+        return "baij" if lu and mumps else None
+
+    def _factor_prefix(self) -> str:
+        """The options prefix of the KSP that factorises the Jacobian."""
+        return self.prefix
 
     def close(self) -> None:
         """Destroy this solver's PETSc objects now (collective; the solver is unusable after,
