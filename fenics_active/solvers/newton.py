@@ -152,12 +152,13 @@ class NewtonSolver:
         self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
 
     def _matrix_type(self) -> str | None:
-        """"baij" where u has blocks (a displacement's three components) and the Jacobian
-        is factorised by MUMPS' LU, None (DOLFINx's AIJ) otherwise. The same matrix, inserted
-        by 3 × 3 blocks instead of entry by entry: the Scordelis–Lo roof's Jacobian in 156
-        instead of 189 µs per cell at P2 and 278 instead of 392 at P3 (stop 36, best of six,
-        serial), factorised and solved to the same digits (MUMPS converts it to the same
-        triples). PETSc 3.18's MUMPS takes no BAIJ for Cholesky (LDLᵀ: linear problems, which
+        """PETSc's BAIJ where u has blocks (a displacement's three components) and the
+        Jacobian is factorised by MUMPS' LU, None (DOLFINx's AIJ) otherwise. The same
+        matrix, inserted by 3 × 3 blocks instead of entry by entry: the roll-up strip's
+        Koiter Jacobian in 185 instead of 212 µs per cell at P2, the active hinge's 223
+        instead of 251, 452 instead of 586 at P3, the vesicle's 425 instead of 471 (stop 36,
+        `benchmarks/cost.py`'s scenes, both in one process, the fastest of 12), the same
+        matrix to every bit, factorised and solved to the same digits. PETSc 3.18's MUMPS takes no BAIJ for Cholesky (LDLᵀ: linear problems, which
         keep AIJ). The options are read from PETSc's database under the prefix of the KSP
         that factorises (`_factor_prefix`), the command line's included."""
         if self.u.function_space.dofmap.index_map_bs == 1:
