@@ -158,9 +158,10 @@ class NewtonSolver:
         Koiter Jacobian in 185 instead of 212 µs per cell at P2, the active hinge's 223
         instead of 251, 452 instead of 586 at P3, the vesicle's 425 instead of 471 (stop 36,
         `benchmarks/cost.py`'s scenes, both in one process, the fastest of 12), the same
-        matrix to every bit, factorised and solved to the same digits. PETSc 3.18's MUMPS takes no BAIJ for Cholesky (LDLᵀ: linear problems, which
-        keep AIJ). The options are read from PETSc's database under the prefix of the KSP
-        that factorises (`_factor_prefix`), the command line's included."""
+        matrix to every bit, factorised and solved to the same digits. PETSc 3.18's MUMPS
+        takes no BAIJ for Cholesky (LDLᵀ: linear problems and HHJ, which keep AIJ). The
+        options are read from PETSc's database under the prefix of the KSP that factorises
+        (`_factor_prefix`), the command line's included."""
         if self.u.function_space.dofmap.index_map_bs == 1:
             return None
         db, prefix = PETSc.Options(), self._factor_prefix()
