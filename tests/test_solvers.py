@@ -314,6 +314,7 @@ def test_the_linear_response_has_the_jacobian_at_rest_from_a_smaller_kernel(comm
         # |R| is the nonlinear residual at the solution (SNES' own norm was 0 before stop 36)
         assert report.residual == pytest.approx(problem.solver.residual_norm(), rel=1e-12)
         assert report.residual > 1e-6 * report.history[0]
+        assert report.tail().startswith("|R_k|: ") and "|R_k+1|" not in report.tail()
     with pytest.raises(ValueError, match="stress-free reference"):
         ShellProblem(
             scene.surface, [HookeanShell.koiter(c["E"], c["nu"], c["t"])], scene.boundary,

@@ -87,8 +87,11 @@ class SolveReport:
         return None if min(last) < 0.5 * min(h[:-STALL]) else last
 
     def tail(self) -> str:
-        """|R_k| and the ratios |R_k+1|/|R_k|^2 (bounded in Newton's quadratic tail)."""
+        """|R_k| and the ratios |R_k+1|/|R_k|^2 (bounded in Newton's quadratic tail); a
+        linear response's |R_k| alone (its one step is no Newton iteration of the model)."""
         h = self.history
+        if self.linear:
+            return "|R_k|: " + " ".join(f"{r:.2e}" for r in h)
         ratios = [h[k + 1] / h[k] ** 2 if h[k] > 0 else float("nan") for k in range(len(h) - 1)]
         return (
             "|R_k|: "
