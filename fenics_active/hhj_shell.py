@@ -311,7 +311,8 @@ class HHJShell(Closes):
             self.solver = solvers.NewtonSolver(self.residual, self.w, *args)
         # quasi-static: the residual does not change when u translates the surface
         # (`solvers.NewtonSolver.round_off_floor`)
-        self.solver.position_dofs = np.asarray(self.W.sub(0).collapse()[1], dtype=np.int64)
+        self._u_dofs = np.asarray(self.W.sub(0).collapse()[1], dtype=np.int32)  # u's in w
+        self.solver.position_dofs = self._u_dofs
         self.solver.invariant = True
 
     @staticmethod
@@ -769,8 +770,7 @@ class HHJShell(Closes):
         and cells, which no node names (`checkpoint`); a restart rebuilds σ so, at the
         parameter it was written at (tests/test_hhj_shell.py: the converged σ to 3.4e-13)."""
         if self._held is None:
-            _, dofs = self.W.sub(0).collapse()
-            self._held = dolfinx.fem.dirichletbc(self.w, np.asarray(dofs, dtype=np.int32))
+            self._held = dolfinx.fem.dirichletbc(self.w, self._u_dofs)
         bcs = [self._held, *self._sigma_bcs]
         J, F = self.solver.J, self.solver.F
         A = compat.create_matrix(J)
