@@ -149,10 +149,11 @@ class Continuation:
                 else:
                     solver.restore(saved)
                     step /= 2
-                    if step < self.control.minimum or report.below_round_off():
+                    stalled = report.below_round_off()  # a smaller step does not help
+                    if step < self.control.minimum or stalled:
                         self.set_parameter(lam)
                         why = f"step below {self.control.minimum:g}"
-                        if report.below_round_off():  # a smaller step does not help
+                        if stalled:
                             why = "the residual stalled at its round-off"
                         raise ContinuationError(
                             f"{why} at parameter {lam:g} (last attempt {trial:g}: {report.line()})"
