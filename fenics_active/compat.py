@@ -50,7 +50,49 @@ def petsc_vec(u: dolfinx.fem.Function):
 
 
 def create_matrix(form, mat_type=None):
+    """DOLFINx's PETSc matrix of a bilinear form (``mat_type`` a PETSc type, None: AIJ), or
+    with ``mat_type="shared"`` on one rank a PETSc AIJ whose values are those of a DOLFINx
+    CSR matrix (`shared_matrix`)."""
+    if mat_type == SHARED:
+        return shared_matrix(form)
     return dolfinx.fem.petsc.create_matrix(form, mat_type)
+
+
+SHARED = "shared"
+_CSR = "fenics_active_csr"  # the attribute of a shared matrix that holds its CSR matrix
+
+
+def shared_matrix(form):
+    """A serial PETSc AIJ matrix of a square bilinear form that keeps its values in a DOLFINx
+    CSR matrix (``dolfinx.la.MatrixCSR``, scalar layout), which `assemble_matrix` assembles
+    into: the same sparsity, the same additions in the same order, so the same matrix to
+    every bit. DOLFINx adds into its own CSR rows faster than PETSc's MatSetValuesLocal
+    does into an AIJ matrix (the HHJ roll-up strip's Jacobian, P2, 48 cells: 116–120
+    against 165–171 µs per cell; C0-IP 161 against 185, as fast as BAIJ; stop 37, the
+    three alternated in one process). Its block size and local-to-global map are those of
+    the form's space, so `setValuesBlockedLocal` adds into it as into DOLFINx's own matrix
+    (the Regge membrane operator). One rank only: on more, PETSc's MPIAIJ keeps each row's
+    diagonal and off-diagonal blocks apart."""
+    import dolfinx.la
+    import numpy as np
+    from petsc4py import PETSc
+
+    V = form.function_spaces[0]
+    if V.mesh.comm.size != 1 or form.function_spaces[1] is not V:
+        raise ValueError("a shared CSR matrix is for square forms on one rank")
+    csr = dolfinx.fem.create_matrix(form, block_mode=dolfinx.la.BlockMode.expanded)
+    bs = V.dofmap.index_map_bs
+    n = V.dofmap.index_map.size_local * bs
+    arrays = (csr.indptr.astype(PETSc.IntType), csr.indices.astype(PETSc.IntType), csr.data)
+    A = PETSc.Mat().createAIJWithArrays((n, n), arrays, comm=PETSc.COMM_SELF)
+    A.setBlockSize(bs)
+    # an entry outside the pattern would move PETSc's values to new arrays of its own,
+    # away from the CSR matrix: refuse it instead
+    A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
+    lgmap = PETSc.LGMap().create(np.arange(n // bs, dtype=PETSc.IntType), bs, PETSc.COMM_SELF)
+    A.setLGMap(lgmap, lgmap)
+    A.setAttr(_CSR, csr)  # the values' owner lives as long as the matrix
+    return A
 
 
 def create_vector(form):
@@ -74,7 +116,13 @@ def assemble_scalar(form) -> float:
 
 
 def assemble_matrix(A, form, bcs):
-    dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs)
+    """Add the form into A (into its CSR matrix where A is a `shared_matrix`), with the unit
+    diagonal of the Dirichlet rows."""
+    csr = A.getAttr(_CSR)
+    if csr is not None:
+        dolfinx.fem.assemble_matrix(csr, form, bcs)
+    else:
+        dolfinx.fem.petsc.assemble_matrix(A, form, bcs=bcs)
 
 
 def apply_lifting(b, forms, bcs, x0, alpha):

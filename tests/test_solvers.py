@@ -131,6 +131,43 @@ def test_an_abandoned_mixed_attempt_is_retried_and_counted(comm):
     assert np.abs(solutions[0] - solutions[1]).max() < 1e-10
 
 
+def test_a_serial_jacobian_is_assembled_into_dolfinx_csr_to_every_bit(comm):
+    """On one rank the Jacobian's values live in a DOLFINx CSR matrix (`compat.
+    shared_matrix`, faster to add into than PETSc's AIJ): at a deformed state, with the
+    Regge membrane operator added and the Dirichlet rows, it is DOLFINx's own PETSc matrix
+    to every bit; an entry outside the pattern is refused, not moved to arrays of its own.
+    On two ranks (BAIJ, LU) the same to round-off."""
+    from fenics_active import compat
+
+    problem = ShellProblem(
+        flat.rectangle(2.0, 1.0, 2, 1, comm=comm),
+        [HookeanShell.koiter(1.0, 0.0, 0.1)],
+        [Clamped(flat.LEFT)],
+        [LineForce(flat.RIGHT, (0.0, 0.0, 1e-3))],
+    )
+    s = problem.solver
+    assert s.operators  # the Regge membrane adds its K_T by blocks
+    x = problem.u.x.array
+    x[:] = 0.05 * np.sin(np.arange(x.size))
+    s._assemble_jacobian(s.A)
+    reference = compat.create_matrix(s.J, None)  # DOLFINx's AIJ, as before stop 37
+    s._assemble_jacobian(reference)
+    assert (s.A.getAttr("fenics_active_csr") is not None) == (comm.size == 1)
+    difference = s.A.copy()
+    difference.axpy(-1.0, reference)
+    # on more ranks BAIJ and AIJ sum the ghost rows' contributions in orders of their own
+    tolerance = 0.0 if comm.size == 1 else 1e-14
+    assert difference.norm() <= tolerance * reference.norm() and reference.norm() > 0.0
+    if comm.size == 1:
+        indptr, indices, _ = s.A.getValuesCSR()
+        row = int(np.argmin(np.diff(indptr)))  # a row with columns outside the pattern
+        col = int(
+            np.setdiff1d(np.arange(s.A.getSize()[1]), indices[indptr[row] : indptr[row + 1]])[0]
+        )
+        with pytest.raises(PETSc.Error):
+            s.A.setValue(row, col, 1.0, addv=PETSc.InsertMode.ADD_VALUES)
+
+
 def test_thin_ring_is_solved_not_stopped_at_zero(comm):
     """R/t = 1e4 with a load ∝ t³: |R_0| ~ 1e-19 lies far below the old absolute tolerance
     1e-12, which stopped SNES at u = 0. Judged relatively, Newton solves it. The answer is

@@ -152,8 +152,11 @@ class NewtonSolver:
         self._robust = False  # whether a failed factorisation made it `ROBUST_FACTORISATION`
 
     def _matrix_type(self) -> str | None:
-        """PETSc's BAIJ where u has blocks (a displacement's three components) and the
-        Jacobian is factorised by MUMPS' LU, None (DOLFINx's AIJ) otherwise. The same
+        """On one rank an AIJ matrix whose values DOLFINx adds into its own CSR rows
+        (`compat.shared_matrix`: the HHJ roll-up strip's Jacobian 30 % faster than into
+        PETSc's AIJ, C0-IP's as fast as into BAIJ; stop 37). On more ranks PETSc's BAIJ
+        where u has blocks (a displacement's three components) and the Jacobian is
+        factorised by MUMPS' LU, None (DOLFINx's AIJ) otherwise. The same
         matrix, inserted by 3 × 3 blocks instead of entry by entry: the roll-up strip's
         Koiter Jacobian in 185 instead of 212 µs per cell at P2, the active hinge's 223
         instead of 251, 452 instead of 586 at P3, the vesicle's 425 instead of 471 (stop 36,
@@ -162,6 +165,8 @@ class NewtonSolver:
         takes no BAIJ for Cholesky (LDLᵀ: linear problems and HHJ, which keep AIJ). The
         options are read from PETSc's database under the prefix of the KSP that factorises
         (`_factor_prefix`), the command line's included."""
+        if self.ranks == 1:
+            return compat.SHARED
         if self.u.function_space.dofmap.index_map_bs == 1:
             return None
         db, prefix = PETSc.Options(), self._factor_prefix()
