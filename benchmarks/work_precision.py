@@ -8,7 +8,13 @@ quantity against its exact or published value, the solve wall time and the dofs.
 * rollup (E1): strip 12 × 1 rolled into a circle by an end moment, 4 load steps to m = 1
   (NGSolve orders 3 and 4: 8, its Newton method diverges in the first of 4; fenics_active's
   HHJ shell: 8, where its mixed Newton iteration converges without abandoning); error
-  max(|Δu_x|, |Δu_z|)/L of the tip at m = 1 against the exact circle.
+  max(|Δu_x|, |Δu_z|)/L of the tip at m = 1 against the exact circle; and (``model_error``)
+  against the exact uniform state of the model each code solves: the circle for NGSolve's
+  (its P2 on 32 quads lands 1.6e-7 L from it), 4.567e-4 L short of it for C0-IP's mixed
+  bending measure (`elastic.rollup_mixed_exact`) and 4.572e-4 L for the HHJ shell's
+  covariant one (`elastic.rollup_covariant_exact`). The two references differ by more than
+  the errors below 5e-4 that the codes reach: the first compares answers, the second
+  discretisations (the chart's last row).
 * scordelis-lo (L1, linear): −u_z at the mid free edge against 0.3024.
 * pinched-cylinder (linear, R/t = 100): deflection under the load against 1.8248e-5.
 * end-shear (N1): tip −u_x, u_z against 3.286, 6.698 (the larger relative error).
@@ -151,8 +157,11 @@ FIELDS = (
     "solve_wall_s",
     "value",
     "error",
+    "model_error",
     "load_1min",
 )
+# the roll-up's exact tip of the model each fenics_active method solves
+MODEL_EXACT = {"hhj": elastic.rollup_covariant_exact}
 
 
 def fenics_case(problem, n, degree, method="c0ip"):
@@ -224,11 +233,21 @@ def _run_method(plan, say, method):
                         "solve_wall_s": stats.solve_s,
                         "value": json.dumps(value),
                         "error": err,
+                        "model_error": model_error(problem, method, value, err),
                         "load_1min": os.getloadavg()[0],
                     }
                 )
                 say(_line(rows[-1]))
     return rows
+
+
+def model_error(problem, method, value, error):
+    """The error against the exact solution of the model ``method`` solves: the roll-up's
+    own uniform state (`MODEL_EXACT`, else the mixed measure's), elsewhere ``error``."""
+    if problem != "rollup":
+        return error
+    exact = MODEL_EXACT.get(method, elastic.rollup_mixed_exact)(1.0)
+    return max(abs(value[0] - exact[0]), abs(value[1] - exact[2])) / elastic.ROLLUP["L"]
 
 
 def _fastest(problem, n, degree, method):
@@ -285,6 +304,7 @@ def run_ngsolve(plan, say):
                         "solve_wall_s": result["solve_wall_s"],
                         "value": json.dumps(result["value"]),
                         "error": result["error"],
+                        "model_error": result["error"],  # its model's answer is E1's
                         "load_1min": os.getloadavg()[0],
                     }
                 )
@@ -300,9 +320,9 @@ def _line(row):
     )
 
 
-def _front(rows):
+def _front(rows, key="error"):
     """(time, error) of the rows that no other row beats in both, by increasing time."""
-    points = sorted((r["solve_wall_s"], r["error"]) for r in rows)
+    points = sorted((r["solve_wall_s"], r[key]) for r in rows)
     front, best = [], math.inf
     for t, e in points:
         if e < best:
@@ -311,12 +331,12 @@ def _front(rows):
     return front
 
 
-def time_at_error(rows, error):
+def time_at_error(rows, error, key="error"):
     """(relation, time): the solve time to reach ``error`` on the Pareto front of ``rows``,
     interpolated log-log ("="), or a bound outside the errors the front spans: "<=" the
     cheapest run's time when even that one is more accurate, ">" the most accurate run's
-    time when none reaches ``error``."""
-    front = _front(rows)
+    time when none reaches ``error`` (the errors of column ``key``)."""
+    front = _front(rows, key)
     if error >= front[0][1]:
         return "<=", front[0][0]
     for (t0, e0), (t1, e1) in itertools.pairwise(front):
@@ -326,22 +346,30 @@ def time_at_error(rows, error):
     return ">", front[-1][0]
 
 
+def panels(rows):
+    """(problem, error column) of every chart row and ratio table: each problem against its
+    reference, then the roll-up against each code's own model."""
+    problems = [p for p in PROBLEMS if any(r["problem"] == p for r in rows)]
+    return [(p, "error") for p in problems] + [("rollup", "model_error")] * ("rollup" in problems)
+
+
 def ratios(rows, say=print):
-    """fenics_active's solve time over NGSolve's at equal error, per fenics_active row."""
+    """fenics_active's solve time over NGSolve's at equal error, per fenics_active row and
+    error column (`panels`)."""
     out = []
-    for problem in PROBLEMS:
+    for problem, key in panels(rows):
         ours = [r for r in rows if r["problem"] == problem and r["code"] == "fenics_active"]
         anchor = [r for r in rows if r["problem"] == problem and r["code"] == "ngsolve"]
         if not ours or not anchor:
             continue
-        for r in sorted(ours, key=lambda r: r["error"]):
-            relation, t = time_at_error(anchor, r["error"])
+        for r in sorted(ours, key=lambda r: r[key]):
+            relation, t = time_at_error(anchor, r[key], key)
             ratio = r["solve_wall_s"] / t
             bound = {"=": "", "<=": ">= ", ">": "< "}[relation]
-            out.append((problem, r["degree"], r["mesh"], r["error"], r["solve_wall_s"], t, bound))
+            out.append((problem, key, r["degree"], r["mesh"], r[key], r["solve_wall_s"], t, bound))
             say(
-                f"{problem}: fenics_active {r['method']} P{r['degree']} mesh {r['mesh']} error "
-                f"{r['error']:.2e} in {r['solve_wall_s']:.3g} s; NGSolve needs {relation} "
+                f"{problem} ({key}): fenics_active {r['method']} P{r['degree']} mesh {r['mesh']} "
+                f"error {r[key]:.2e} in {r['solve_wall_s']:.3g} s; NGSolve needs {relation} "
                 f"{t:.3g} s: ratio {bound}{ratio:.2f}"
             )
     return out
@@ -411,6 +439,7 @@ def _read():
             r[k] = int(r[k])
         for k in ("solve_wall_s", "error", "load_1min"):
             r[k] = float(r[k])
+        r["model_error"] = float(r.get("model_error") or r["error"])  # rows before stop 37
     return rows
 
 
@@ -426,12 +455,14 @@ def plot(rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    problems = [p for p in PROBLEMS if any(r["problem"] == p for r in rows)]
-    if not problems:
+    rows_of_chart = panels(rows)
+    if not rows_of_chart:
         return
-    fig, axes = plt.subplots(len(problems), 2, figsize=(11, 4 * len(problems)), squeeze=False)
+    fig, axes = plt.subplots(
+        len(rows_of_chart), 2, figsize=(11, 4 * len(rows_of_chart)), squeeze=False
+    )
     markers = {"fenics_active": "o-", "ngsolve": "s--"}
-    for (ax_t, ax_n), problem in zip(axes, problems, strict=True):
+    for (ax_t, ax_n), (problem, key) in zip(axes, rows_of_chart, strict=True):
         sel = [r for r in rows if r["problem"] == problem]
         for code, method, degree in sorted({(r["code"], r["method"], r["degree"]) for r in sel}):
             curve = sorted(
@@ -439,13 +470,14 @@ def plot(rows):
                 key=lambda r: r["dofs"],
             )
             label = f"{code} {method} P{degree}"
-            errors = [r["error"] for r in curve]
+            errors = [r[key] for r in curve]
             ax_t.loglog([r["solve_wall_s"] for r in curve], errors, markers[code], label=label)
             ax_n.loglog([r["dofs"] for r in curve], errors, markers[code], label=label)
         loads = [r["load_1min"] for r in sel]
         load = f"1-min load {min(loads):.2f}–{max(loads):.2f}"
-        ax_t.set_title(f"{problem}: error against solve time ({load})", fontsize=9)
-        ax_n.set_title(f"{problem}: error against dofs", fontsize=9)
+        what = "against each code's own model" if key == "model_error" else "against reference"
+        ax_t.set_title(f"{problem} ({what}): error against solve time ({load})", fontsize=9)
+        ax_n.set_title(f"{problem} ({what}): error against dofs", fontsize=9)
         ax_t.set_xlabel("solve wall time [s], 1 thread, JIT excluded")
         ax_n.set_xlabel("dofs (NGSolve: u, σ, α before condensation)")
         for ax in (ax_t, ax_n):

@@ -49,6 +49,9 @@ def test_extensible_rollup_closes_short_by_twice_the_bending_strain():
     assert np.isclose(gap, 2 * L * (2 * np.pi * D / L) ** 2 / (A * D), rtol=1e-3)
     # small moments: the inextensible circle of E1
     assert np.allclose(ns["tip"](1e-3, L, t, E), elastic.rollup_exact(1e-3)[[0, 2]], atol=1e-8)
+    for m in (0.25, 0.5, 1.0):  # the reference of the work-precision chart's C0-IP rows
+        exact = elastic.rollup_mixed_exact(m)
+        assert np.allclose(exact[[0, 2]], ns["tip"](m, L, t, E), rtol=0, atol=1e-12 * L)
 
 
 def test_odd_viscosity_reference_is_the_derived_flow():

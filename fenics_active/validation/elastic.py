@@ -127,6 +127,20 @@ def rollup_covariant_exact(m: float) -> np.ndarray:
     return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
 
 
+def rollup_mixed_exact(m: float) -> np.ndarray:
+    """Tip displacement of E1 for the paper's mixed bending measure C_i^j, which the C0-IP
+    shell solves (docs/derivations/rollup_extensible.py): the stretch λ² = 1 + 2M²/(A D),
+    the curvature k = M λ/D, the end turned by θ = λ L k; the tip stops 4.567e-4 L short
+    of E1's inextensible circle at m = 1."""
+    L, t, E = ROLLUP["L"], ROLLUP["t"], ROLLUP["E"]
+    D, A = E * t**3 / 12, E * t
+    M = m * 2 * np.pi * D / L
+    s = np.sqrt(1 + 2 * M**2 / (A * D))
+    k = M * s / D
+    theta = s * L * k
+    return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
+
+
 @register("rollup-hhj")
 def rollup_hhj(level: str):
     """E1 by the nonlinear HHJ shell (Regge membrane, P2), against the exact uniform state of
