@@ -21,11 +21,11 @@ quantity against its exact or published value, the solve wall time and the dofs.
 * slit-annular (N2): u_z at R = 6 and 10 on the loaded lip against 13.891, 17.528 (the larger
   relative error); mesh n: cells around the annulus, `slit_rings(n)` across it.
 
-Solve time excludes JIT and setup (the linear problems: the fastest of `REPEAT` solves, by
-both codes): for fenics_active the sum of the SNES solve times
-(SolveReport.wall_s) over the continuation, after one unrecorded warm-up run of each
-problem and degree on its coarsest mesh; for NGSolve the Newton loop after a warm-up
-assembly (see the anchor's docstring). Threads: OMP/OPENBLAS_NUM_THREADS=1 and
+Solve time excludes JIT and setup (the linear problems: the fastest of `REPEAT` solves, the
+roll-up the fastest of `RUNS` continuations, by both codes): for fenics_active the sum of
+the SNES solve times (SolveReport.wall_s) over the continuation, after one unrecorded
+warm-up run of each problem and degree on its coarsest mesh; for NGSolve the Newton loop
+after a warm-up assembly (see the anchor's docstring). Threads: OMP/OPENBLAS_NUM_THREADS=1 and
 ngsolve.SetNumThreads(1). fenics_active meshes: the validation cases' structured triangles
 (strips: nx × 2 squares along L, two triangles each, long edges free; cylinders: n × n per
 quarter / octant, second-order geometry); NGSolve: n × 1 quads along the strips (long edges
@@ -140,6 +140,10 @@ NGSOLVE_STEPS = {("rollup", 3): 8, ("rollup", 4): 8}
 # the linear problems' solves take 0.01-4 s, and one timing of them varies by up to 1.6x
 # between windows: both codes solve each of them this many times and report the fastest
 REPEAT = {"scordelis-lo": 3, "pinched-cylinder": 3}
+# the roll-up's continuations take 0.4-16 s and one of them varies by ±20 % from run to
+# run (stop 37): both codes run each this many times (NGSolve in new processes) and report
+# the fastest
+RUNS = {"rollup": 3}
 # membrane strain of the anchor (its --membrane): both on the linear cylinders, where the
 # Regge-interpolated variant needs a workaround (see the anchor's docstring)
 NGSOLVE_MEMBRANES = {"scordelis-lo": ("plain", "regge"), "pinched-cylinder": ("plain", "regge")}
@@ -251,9 +255,10 @@ def model_error(problem, method, value, error):
 
 
 def _fastest(problem, n, degree, method):
-    """`fenics_case`, run `REPEAT` times on a linear problem (once on the others): the
-    fastest run's row."""
-    runs = [fenics_case(problem, n, degree, method) for _ in range(REPEAT.get(problem, 1))]
+    """`fenics_case`, run `REPEAT` times on a linear problem, `RUNS` times on the roll-up
+    (once on the others): the fastest run's row."""
+    count = REPEAT.get(problem, RUNS.get(problem, 1))
+    runs = [fenics_case(problem, n, degree, method) for _ in range(count)]
     return min(runs, key=lambda run: run[2].solve_s)
 
 
@@ -282,10 +287,8 @@ def run_ngsolve(plan, say):
                 if (problem, order) in NGSOLVE_STEPS:
                     cmd += ["--steps", str(NGSOLVE_STEPS[problem, order])]
                 try:
-                    out = subprocess.run(
-                        cmd, env=env, capture_output=True, text=True, timeout=900
-                    ).stdout
-                    result = json.loads([s for s in out.splitlines() if s.startswith("{")][-1])
+                    runs = [_anchor(cmd, env) for _ in range(RUNS.get(problem, 1))]
+                    result = min(runs, key=lambda r: r["solve_wall_s"])
                 except (IndexError, ValueError, subprocess.TimeoutExpired) as exc:
                     say(f"ngsolve {problem} order {order} mesh {n} {membrane} failed: {exc!r}")
                     continue
@@ -310,6 +313,12 @@ def run_ngsolve(plan, say):
                 )
                 say(_line(rows[-1]))
     return rows
+
+
+def _anchor(cmd, env):
+    """One run of the anchor script: its JSON result."""
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=900).stdout
+    return json.loads([s for s in out.splitlines() if s.startswith("{")][-1])
 
 
 def _line(row):

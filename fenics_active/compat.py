@@ -83,7 +83,12 @@ def shared_matrix(form):
     csr = dolfinx.fem.create_matrix(form, block_mode=dolfinx.la.BlockMode.expanded)
     bs = V.dofmap.index_map_bs
     n = V.dofmap.index_map.size_local * bs
-    arrays = (csr.indptr.astype(PETSc.IntType), csr.indices.astype(PETSc.IntType), csr.data)
+    # PETSc takes the arrays as they are (no copies where the integer types agree)
+    arrays = (
+        csr.indptr.astype(PETSc.IntType, copy=False),
+        csr.indices.astype(PETSc.IntType, copy=False),
+        csr.data,
+    )
     A = PETSc.Mat().createAIJWithArrays((n, n), arrays, comm=PETSc.COMM_SELF)
     A.setBlockSize(bs)
     # an entry outside the pattern would move PETSc's values to new arrays of its own,

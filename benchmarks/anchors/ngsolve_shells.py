@@ -359,9 +359,12 @@ def _linear(fes, a, f, regge):
     that order) and the solution is scaled back; the time reported is that of the first
     Newton step (assembly, symbolic and numeric factorisation, solve: what one linear solve
     costs), not of the workaround's further iterations. Solved `REPEAT` times from the
-    reference, the fastest time reported."""
+    reference, the fastest time reported; with the Regge interpolation once: on the same
+    forms a second run of the workaround's Newton method stalls (5e-11 against rtol 1e-3 of
+    its first increment, P2 8²), which since stop 33 had dropped these rows from the chart
+    (found at stop 37)."""
     best = None
-    for _ in range(REPEAT):
+    for _ in range(1 if regge else REPEAT):
         gf, its, wall = _linear_once(fes, a, f, regge)
         best = wall if best is None else min(best, wall)
     return gf, its, best
