@@ -267,6 +267,11 @@ def ngsolve_python():
     return python if python.exists() else None
 
 
+# the anchor's runs that gave no result: listed again at the end, and the exit status is 1
+# (stop 37: its Regge cylinders had failed unnoticed since stop 33, printed once each)
+FAILED = []
+
+
 def run_ngsolve(plan, say):
     python = ngsolve_python()
     if python is None:
@@ -290,7 +295,8 @@ def run_ngsolve(plan, say):
                     runs = [_anchor(cmd, env) for _ in range(RUNS.get(problem, 1))]
                     result = min(runs, key=lambda r: r["solve_wall_s"])
                 except (IndexError, ValueError, subprocess.TimeoutExpired) as exc:
-                    say(f"ngsolve {problem} order {order} mesh {n} {membrane} failed: {exc!r}")
+                    FAILED.append(f"ngsolve {problem} order {order} mesh {n} {membrane}: {exc!r}")
+                    say(f"{FAILED[-1]} failed")
                     continue
                 rows.append(
                     {
@@ -421,6 +427,9 @@ def main():
     if comm.rank == 0:
         ratios(rows, say)
         plot(rows)
+    if FAILED:
+        lines = "\n  ".join(FAILED)
+        sys.exit(f"{len(FAILED)} anchor runs gave no result (their rows are missing):\n  {lines}")
 
 
 def _select(plan, problems):
