@@ -162,7 +162,7 @@ class NewtonSolver:
         instead of 251, 452 instead of 586 at P3, the vesicle's 425 instead of 471 (stop 36,
         `benchmarks/cost.py`'s scenes, both in one process, the fastest of 12), the same
         matrix to every bit, factorised and solved to the same digits. PETSc 3.18's MUMPS
-        takes no BAIJ for Cholesky (LDLᵀ: linear problems and HHJ, which keep AIJ). The
+        takes no BAIJ for Cholesky (LDLᵀ: linear problems and HHJ, AIJ on more ranks). The
         options are read from PETSc's database under the prefix of the KSP that factorises
         (`_factor_prefix`), the command line's included."""
         if self.ranks == 1:

@@ -123,8 +123,13 @@ def rollup_covariant_exact(m: float) -> np.ndarray:
         f = A * s * (s**2 - 1) / 2 + M**2 / (D * s**3)
         s -= f / (A * (3 * s**2 - 1) / 2 - 3 * M**2 / (D * s**4))
     k = M / (D * s**3)
-    theta = s * L * k
-    return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
+    return _arc_tip(k, s * L * k)
+
+
+def _arc_tip(k: float, theta: float) -> np.ndarray:
+    """The free end's displacement of E1's strip rolled uniformly to curvature k, the end
+    turned by θ (the clamp at the origin, the strip along x before)."""
+    return np.array([np.sin(theta) / k - ROLLUP["L"], 0.0, (1 - np.cos(theta)) / k])
 
 
 def rollup_mixed_exact(m: float) -> np.ndarray:
@@ -137,8 +142,7 @@ def rollup_mixed_exact(m: float) -> np.ndarray:
     M = m * 2 * np.pi * D / L
     s = np.sqrt(1 + 2 * M**2 / (A * D))
     k = M * s / D
-    theta = s * L * k
-    return np.array([np.sin(theta) / k - L, 0.0, (1 - np.cos(theta)) / k])
+    return _arc_tip(k, s * L * k)
 
 
 @register("rollup-hhj")
