@@ -359,15 +359,21 @@ def _linear(fes, a, f, regge):
     that order) and the solution is scaled back; the time reported is that of the first
     Newton step (assembly, symbolic and numeric factorisation, solve: what one linear solve
     costs), not of the workaround's further iterations. Solved `REPEAT` times from the
-    reference, the fastest time reported; with the Regge interpolation once: on the same
-    forms a second run of the workaround's Newton method stalls (5e-11 against rtol 1e-3 of
-    its first increment, P2 8²), which since stop 33 had dropped these rows from the chart
-    (found at stop 37)."""
-    best = None
-    for _ in range(1 if regge else REPEAT):
-        gf, its, wall = _linear_once(fes, a, f, regge)
+    reference, the fastest time reported. With the Regge interpolation a repeated solve on
+    the same forms can stall (the pinched cylinder, P2 8²: 5e-11 against rtol 1e-3 of its
+    first increment), which since stop 33 had dropped those rows from the chart (found at
+    stop 37): the repeats then end at the first that fails, and the first must succeed."""
+    best = result = None
+    for k in range(REPEAT):
+        try:
+            gf, its, wall = _linear_once(fes, a, f, regge)
+        except RuntimeError:
+            if k == 0:
+                raise
+            break
+        result = (gf, its)
         best = wall if best is None else min(best, wall)
-    return gf, its, best
+    return (*result, best)
 
 
 def _linear_once(fes, a, f, regge):
