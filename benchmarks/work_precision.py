@@ -175,10 +175,8 @@ def fenics_case(problem, n, degree, method="c0ip"):
         kw["quadrature_degree"] = 2 * degree - 2
     if problem == "rollup":
         tips, stats = elastic.rollup_tips(n, degree, tangent=True, **kw)
-        exact = elastic.rollup_exact(1.0)
-        u = tips[1.0]
-        err = max(abs(u[0] - exact[0]), abs(u[2] - exact[2])) / elastic.ROLLUP["L"]
-        return [float(u[0]), float(u[2])], err, stats, stats.steps
+        value = [float(tips[1.0][0]), float(tips[1.0][2])]
+        return value, _tip_error(value, elastic.rollup_exact(1.0)), stats, stats.steps
     if problem == "scordelis-lo":
         w, stats = elastic.scordelis_displacement(n, degree, **kw)
         return w, abs(w - 0.3024) / 0.3024, stats, 1
@@ -250,7 +248,11 @@ def model_error(problem, method, value, error):
     own uniform state (`MODEL_EXACT`, else the mixed measure's), elsewhere ``error``."""
     if problem != "rollup":
         return error
-    exact = MODEL_EXACT.get(method, elastic.rollup_mixed_exact)(1.0)
+    return _tip_error(value, MODEL_EXACT.get(method, elastic.rollup_mixed_exact)(1.0))
+
+
+def _tip_error(value, exact):
+    """max(|Δu_x|, |Δu_z|)/L of the roll-up's tip (u_x, u_z) against ``exact`` (u_x, u_y, u_z)."""
     return max(abs(value[0] - exact[0]), abs(value[1] - exact[2])) / elastic.ROLLUP["L"]
 
 
@@ -268,7 +270,7 @@ def ngsolve_python():
 
 
 # the anchor's runs that gave no result: listed again at the end, and the exit status is 1
-# (stop 37: its Regge cylinders had failed unnoticed since stop 33, printed once each)
+# (stop 37: its Regge pinched cylinder had failed unnoticed since stop 33, printed once)
 FAILED = []
 
 
