@@ -153,7 +153,12 @@ from ufl.corealg.traversal import traverse_unique_terminals
 
 from fenics_active import compat, fields, meshes, solvers
 from fenics_active.forms import InteriorPenalty, internal_work_density
-from fenics_active.geometry import angle_between, boundary_edge_tangent, edge_angle
+from fenics_active.geometry import (
+    angle_between,
+    boundary_edge_tangent,
+    curvature_by_area,
+    edge_angle,
+)
 from fenics_active.hhj import measures
 from fenics_active.kinematics import ShellState
 from fenics_active.laws import HookeanShell
@@ -400,7 +405,12 @@ class HHJShell(Closes):
 
         cells = ufl.inner(sigma, rest.ambient(self._cell_measure())) * m.dx
         kink = edge_angle(cur, N) - edge_angle(rest, N)
-        b = cells + (nn("+") + nn("-")) / 2 * kink * m.dS
+        # σ_μμ is single-valued on an edge (the HHJ space; with each cell's own conormal on a
+        # faceted surface: tests/test_mixed_spaces.py), so one side's value is the average
+        # of both, with half the σ columns in the edge kernel (P2: 9,030 against 9,202
+        # scalar statements per edge point and 240 against 336 updates of the element
+        # matrix; the Jacobian the same to 1e-16 of its largest entry)
+        b = cells + nn("+") * kink * m.dS
         # angles about the edge's deformed tangent t (as in `forms` and `loads.LineMoment`),
         # to which the current normal is orthogonal; about the reference tangent τ a symmetry
         # edge's angle shrank by the cosine of the edge's own rotation, and a band folded in
@@ -425,7 +435,7 @@ class HHJShell(Closes):
         the strain, vanishes with h)."""
         if self.measure == "mixed":
             return self.state.lowered_bending_strain()
-        return self.state.cur.C - self.state.rest.C
+        return curvature_by_area(self.state.cur) - self.state.rest.C
 
     def _external(self, m):
         """W_ext at load factor 1 (dead forces; moments enter through σ_μμ, point forces

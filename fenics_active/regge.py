@@ -55,7 +55,11 @@ The cell moments are taken with a rule exact for ε̂ (`hhj.regge_exact`): basix
 exact only on affine cells, and with it P2 locks again on curved cells (measured for the linear
 HHJ shell). The edge moments use basix's k Gauss points: exact for the linearised strain on
 geometry of order ≤ 2, and the same physical points from both cells, which is what keeps the
-interpolant tt-continuous.
+interpolant tt-continuous. For the nonlinear strain they are exact at k = 2 only (the
+moment's integrand has degree 3k − 3 on an edge, the rule 2k − 1). A Gauss rule exact for it
+was tried (stop 38) and not adopted: the P3 end-shear tip moved by 8e-9 of itself, the HHJ
+roll-up's error against its own model went from 2.46e-6 to 3.60e-6 L on 16 P3 cells and
+stayed within 3e-9 L of itself on 32 P3 and 8 P4 cells, with more points to evaluate.
 
 Departures: only the E1, E2 energy is interpolated; every other term of the laws (couplings
 K1, K2, G1, G2, active and Helfrich tensions) sees the strain and metric of u itself.
